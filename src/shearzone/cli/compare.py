@@ -1,0 +1,13 @@
+"""``shearzone compare``: not built yet."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import not_built
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register the ``compare`` subcommand."""
+    p = sub.add_parser("compare", help="(not built yet)", description="Not built yet.")
+    p.set_defaults(handler=not_built("compare", "see the open issues"))

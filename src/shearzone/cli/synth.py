@@ -1,0 +1,13 @@
+"""``shearzone synth``: not built yet."""
+
+from __future__ import annotations
+
+import argparse
+
+from ._common import not_built
+
+
+def add_parser(sub: argparse._SubParsersAction) -> None:
+    """Register the ``synth`` subcommand."""
+    p = sub.add_parser("synth", help="(not built yet)", description="Not built yet.")
+    p.set_defaults(handler=not_built("synth", "see the open issues"))

@@ -1,0 +1,133 @@
+"""The shared plumbing: experiment.toml, atomic outputs, the CLI's error contract, progress."""
+
+from __future__ import annotations
+
+import io
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shearzone._files import atomic_folder, check_labelled, write_netcdf_atomic
+from shearzone._progress import Progress
+from shearzone.cli import main
+from shearzone.errors import InputError, OutputExistsError
+from shearzone.experiment import Experiment, merge_overrides, read_experiment, write_experiment
+
+
+def test_experiment_round_trip(tmp_path):
+    exp = Experiment(
+        fps=30.0, omega_drive=0.13, fill_height_mm=20.25, center_px=(499.5, 499.5), mm_per_px=0.2
+    )
+    write_experiment(exp, tmp_path)
+    assert read_experiment(tmp_path) == exp
+
+
+def test_experiment_defaults_without_file(tmp_path):
+    assert read_experiment(tmp_path) == Experiment()
+
+
+def test_experiment_unknown_key_is_an_error(tmp_path):
+    (tmp_path / "experiment.toml").write_text("fps = 30\nomega_driv = 0.13\n")
+    with pytest.raises(InputError, match=r"unknown key.*omega_driv"):
+        read_experiment(tmp_path)
+
+
+@pytest.mark.parametrize(
+    "text, match",
+    [
+        ("fps = -3\n", "fps must be a positive"),
+        ("cell_radius_mm = 50\n", "split_radius_mm .* must be smaller"),
+        ("center_px = [1.0]\n", "center_px must be two numbers"),
+        ("fps = [\n", "not valid TOML"),
+        ("fps = 'thirty'\n", "fps must be a positive"),
+    ],
+)
+def test_experiment_bad_values(tmp_path, text, match):
+    (tmp_path / "experiment.toml").write_text(text)
+    with pytest.raises(InputError, match=match):
+        read_experiment(tmp_path)
+
+
+def test_overrides_beat_file():
+    exp = merge_overrides(Experiment(fps=30.0), fps=60.0, omega_drive=None)
+    assert exp.fps == 60.0 and exp.omega_drive is None
+
+
+def _labelled() -> xr.Dataset:
+    return xr.Dataset(
+        {"a": ("r", np.arange(3.0), {"units": "1", "long_name": "a"})},
+        coords={"r": ("r", np.arange(3.0), {"units": "mm", "long_name": "radius"})},
+    )
+
+
+def test_netcdf_written_atomically_and_labelled(tmp_path):
+    path = write_netcdf_atomic(_labelled(), tmp_path / "x.nc")
+    with xr.open_dataset(path) as ds:
+        assert "shearzone_version" in ds.attrs
+        assert float(ds.a[2]) == 2.0
+    assert [p.name for p in tmp_path.iterdir()] == ["x.nc"]
+
+
+def test_unlabelled_variable_refused_and_nothing_written(tmp_path):
+    ds = _labelled()
+    ds["b"] = ("r", np.zeros(3))
+    with pytest.raises(InputError, match="'b' has no 'units'"):
+        write_netcdf_atomic(ds, tmp_path / "x.nc")
+    assert not list(tmp_path.iterdir())
+    with pytest.raises(InputError):
+        check_labelled(ds)
+
+
+def test_atomic_folder_leaves_nothing_on_failure(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(RuntimeError), atomic_folder(out) as tmp:
+        (tmp / "f").write_text("x")
+        raise RuntimeError("crash")
+    assert not out.exists()
+    assert not list(tmp_path.iterdir())
+
+
+def test_atomic_folder_refuses_non_empty_without_force(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "old").write_text("x")
+    with pytest.raises(OutputExistsError, match="--force"), atomic_folder(out):
+        pass
+    with atomic_folder(out, force=True) as tmp:
+        (tmp / "new").write_text("y")
+    assert sorted(p.name for p in out.iterdir()) == ["new"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out"]
+
+
+def test_progress_silent_when_not_a_terminal():
+    buf = io.StringIO()
+    with Progress(10, "x", stream=buf) as bar:
+        for _ in range(10):
+            bar.update()
+    assert buf.getvalue() == ""
+    buf = io.StringIO()
+    with Progress(2, "x", stream=buf, enabled=True) as bar:
+        bar.update(2)
+    assert "2/2" in buf.getvalue()
+
+
+def test_cli_usage_error_is_one_line_and_status_2(capsys):
+    with pytest.raises(SystemExit) as exc:
+        main(["model", "--no-such-option"])
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "no-such-option" in err
+
+
+def test_console_script_runs():
+    out = subprocess.run(
+        [sys.executable, "-m", "shearzone", "--help"],
+        capture_output=True,
+        text=True,
+        check=True,
+    )
+    for cmd in ("synth", "piv", "model", "compare", "sweep", "demo"):
+        assert cmd in out.stdout
