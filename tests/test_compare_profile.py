@@ -1,0 +1,81 @@
+"""R_s and delta from a profile: shear-rate peak/variance and the error-function fit."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from shearzone.compare.profile import erf_profile, fit_erf, shear_rate_zone
+
+R = np.arange(0.25, 100.0, 0.5)  # ring centres every 0.5 mm, as a PIV run with 0.5 mm rings
+
+
+@pytest.mark.parametrize("R_s, delta", [(60.0, 8.0), (70.0, 3.0), (45.0, 15.0)])
+@pytest.mark.parametrize("amplitude", [1.0, 0.03])
+def test_shear_rate_zone_recovers_erf_parameters(R_s, delta, amplitude):
+    zone = shear_rate_zone(R, erf_profile(R, R_s, delta, amplitude))
+    # Peak: the parabolic refinement of a sampled Gaussian is good to a few 1e-3 of the spacing.
+    assert zone.R_s_mm == pytest.approx(R_s, abs=0.01)
+    # Width: a 4-sigma window keeps 99.7 % of the variance (-0.13 % in delta); the Savitzky-Golay
+    # smoothing preserves second moments; sampling at 0.5 mm adds < 0.1 % for delta >= 3 mm.
+    assert zone.delta_mm == pytest.approx(delta, rel=0.004)
+
+
+def test_fit_erf_recovers_parameters_and_reports_residual():
+    w = erf_profile(R, 61.0, 7.5, 0.97)
+    fit = fit_erf(R, w)
+    assert fit.R_s_mm == pytest.approx(61.0, abs=1e-6)
+    assert fit.delta_mm == pytest.approx(7.5, rel=1e-6)
+    assert fit.amplitude == pytest.approx(0.97, rel=1e-6)
+    assert fit.residual_rms < 1e-9
+
+
+def test_noisy_profile_errors_are_honest(rng):
+    """The fit's stated one-sigma errors cover the true parameters at the expected rate."""
+    sigma = 0.002
+    pulls = []
+    for _ in range(40):
+        w = erf_profile(R, 60.0, 8.0, 1.0) + rng.normal(0, sigma, R.size)
+        fit = fit_erf(R, w, omega_norm_err=np.full(R.size, sigma))
+        pulls.append((fit.R_s_mm - 60.0) / fit.R_s_err_mm)
+        pulls.append((fit.delta_mm - 8.0) / fit.delta_err_mm)
+    # 80 pulls of unit variance: the RMS lies within 0.75..1.3 with > 99 % probability.
+    assert 0.75 < np.sqrt(np.mean(np.square(pulls))) < 1.3
+
+
+def test_shear_rate_zone_on_noisy_profile(rng):
+    w = erf_profile(R, 60.0, 8.0, 1.0) + rng.normal(0, 0.0015, R.size)
+    zone = shear_rate_zone(R, w)
+    # Noise 0.0015 on 0.5 mm rings, measured over 300 seeds: R_s 60.000 +- 0.036 mm, delta
+    # 7.986 +- 0.091 mm (bias -0.2 %, spread 1.1 %). Four sigma of each, plus the bias.
+    assert zone.R_s_mm == pytest.approx(60.0, abs=0.15)
+    assert zone.delta_mm == pytest.approx(8.0, rel=0.05)
+
+
+def test_asymmetric_zone_differs_from_erf_fit():
+    """A skewed zone: the shear-rate estimator follows the peak, the erf fit the mean."""
+    s = np.where(R < 60, np.exp(-0.5 * ((R - 60) / 3.0) ** 2), np.exp(-0.5 * ((R - 60) / 9.0) ** 2))
+    w = 1 - np.cumsum(s) / s.sum()
+    zone = shear_rate_zone(R, w)
+    fit = fit_erf(R, w)
+    assert zone.R_s_mm == pytest.approx(60.0, abs=0.3)
+    assert fit.R_s_mm > 62.0  # pulled toward the long outer tail
+    assert fit.residual_rms > 0.005  # and the erf shape does not fit
+
+
+def test_no_zone_gives_nan():
+    flat = np.zeros_like(R)
+    assert math.isnan(shear_rate_zone(R, flat).R_s_mm)
+    assert math.isnan(fit_erf(R, flat).R_s_mm)
+
+
+def test_invalid_rings_are_ignored():
+    w = erf_profile(R, 60.0, 8.0, 1.0)
+    valid = np.ones(R.size, int)
+    valid[::7] = 0
+    w_bad = w.copy()
+    w_bad[::7] = 5.0  # garbage where invalid
+    zone = shear_rate_zone(R, w_bad, valid=valid)
+    assert zone.R_s_mm == pytest.approx(60.0, abs=0.05)
