@@ -48,9 +48,9 @@ def test_noisy_profile_errors_are_honest(rng):
 def test_shear_rate_zone_on_noisy_profile(rng):
     w = erf_profile(R, 60.0, 8.0, 1.0) + rng.normal(0, 0.0015, R.size)
     zone = shear_rate_zone(R, w)
-    # Noise 0.0015 on 0.5 mm rings, measured over 300 seeds: R_s 60.000 +- 0.036 mm, delta
+    # Noise 0.0015 on 0.5 mm rings, measured over 300 seeds: R_s 60.005 +- 0.22 mm, delta
     # 7.986 +- 0.091 mm (bias -0.2 %, spread 1.1 %). Four sigma of each, plus the bias.
-    assert zone.R_s_mm == pytest.approx(60.0, abs=0.15)
+    assert zone.R_s_mm == pytest.approx(60.0, abs=0.9)
     assert zone.delta_mm == pytest.approx(8.0, rel=0.05)
 
 
@@ -60,7 +60,9 @@ def test_asymmetric_zone_differs_from_erf_fit():
     w = 1 - np.cumsum(s) / s.sum()
     zone = shear_rate_zone(R, w)
     fit = fit_erf(R, w)
-    assert zone.R_s_mm == pytest.approx(60.0, abs=0.3)
+    # The peak smoothing trades noise for a pull toward the long tail: +0.63 mm here (see
+    # shear_rate_zone); the erf fit is pulled by over 2 mm.
+    assert zone.R_s_mm == pytest.approx(60.6, abs=0.1)
     assert fit.R_s_mm > 62.0  # pulled toward the long outer tail
     assert fit.residual_rms > 0.005  # and the erf shape does not fit
 

@@ -40,8 +40,8 @@ class ShearRateZone:
     Attributes
     ----------
     R_s_mm : float
-        Radius of the shear-rate maximum (mm), the vertex of a parabola fitted within one
-        standard deviation of it; NaN when the profile shows no zone.
+        Radius of the shear-rate maximum (mm), after smoothing over two standard deviations
+        of the zone; NaN when the profile shows no zone.
     delta_mm : float
         sqrt(2 * variance) of s about R_s within the window (mm); NaN when undefined.
     window_mm : tuple of float
@@ -178,20 +178,20 @@ def shear_rate_zone(
         sigma = new
         if converged:
             break
-    # The peak: vertex of a least-squares parabola through s within +-sigma of the maximum. One
-    # point's argmax follows the noise; the fit averages it (about 2 sigma/dr points).
-    peak = float(grid[k])
-    for _ in range(3):
-        m = np.abs(grid - peak) <= max(sigma, 1.5 * dr)
-        if m.sum() < 3:
-            break
-        c2, c1, _c0 = np.polyfit(grid[m] - peak, s[m], 2)
-        if not c2 < 0:
-            break
-        step = -c1 / (2 * c2)
-        if abs(step) > sigma:
-            break
-        peak += step
+    # The peak: the maximum of s smoothed over two sigma by a quartic Savitzky-Golay kernel,
+    # refined by a parabola through three points. A trade-off, measured on 0.5 mm rings: one
+    # point's argmax follows the noise (0.7 mm spread at noise 0.0015; the kernel: 0.3 mm); a
+    # wider or lower-degree kernel is pulled toward the long tail of a skewed zone (3 mm inner,
+    # 9 mm outer: quartic over 2 sigma +0.6 mm, quadratic +1.3 mm, parabola fit over +-sigma +2).
+    n_pk = max(round(2.0 * sigma / dr) | 1, 7)
+    sm = savgol_filter(s, n_pk, 4, mode="interp") if n_pk < s.size else s
+    j = int(np.argmax(sm))
+    peak = float(grid[j])
+    if 0 < j < sm.size - 1:
+        a, b, c = sm[j - 1], sm[j], sm[j + 1]
+        den = a - 2 * b + c
+        if den < 0:
+            peak += 0.5 * dr * (a - c) / den
     var = sigma**2 - dr**2 / 12.0
     if not var > 0:
         return nan
