@@ -1,0 +1,180 @@
+"""Fitting the model's bottom friction ratio mu_rel to a measured surface profile.
+
+The model is solved on a grid of mu_rel values (same H, P, geometry as the experiment); between grid
+points the model profile is interpolated linearly in ln(mu_rel). chi2(mu_rel) = sum over valid
+rings of (omega_norm_piv - omega_norm_model)^2 / (err_piv^2 + err_model^2) is minimised over the
+two grid intervals beside the best grid point; the error is where chi2 has risen by max(1, reduced
+chi2) (the model is not exact, so a poor fit widens the error rather than hiding it). A minimum
+at the edge of the grid is no fit: the result is NaN and says so, never the edge value.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+from scipy.optimize import brentq, minimize_scalar
+
+from shearzone.errors import InputError
+
+__all__ = ["MuRelFit", "fit_mu_rel", "profile_chi2"]
+
+
+@dataclass(frozen=True)
+class MuRelFit:
+    """Result of :func:`fit_mu_rel`.
+
+    Attributes
+    ----------
+    mu_rel : float
+        Best-fitting mu_rel (1); NaN when there is no interior minimum.
+    mu_rel_err : float
+        One-sigma error (1): where chi2 has risen by max(1, reduced chi2), the mean of the two
+        sides; NaN when chi2 is too flat to tell.
+    reduced_chi2 : float
+        chi2 per degree of freedom at the fitted mu_rel.
+    grid : tuple of float
+        The mu_rel values tried, ascending.
+    chi2 : tuple of float
+        chi2 at each grid value.
+    note : str
+        Empty, or why there is no fit.
+    """
+
+    mu_rel: float
+    mu_rel_err: float
+    reduced_chi2: float
+    grid: tuple[float, ...]
+    chi2: tuple[float, ...]
+    note: str
+
+
+def _omega_norm_err(ds: xr.Dataset) -> np.ndarray:
+    if "omega_norm_err" in ds:
+        return np.asarray(ds["omega_norm_err"], float)
+    if "omega_err" in ds and "omega_drive" in ds.attrs:
+        return np.asarray(ds["omega_err"], float) / abs(float(ds.attrs["omega_drive"]))
+    return np.zeros(ds.sizes["r"])
+
+
+def profile_chi2(
+    measured: xr.Dataset,
+    model: xr.Dataset,
+    *,
+    r_range_mm: tuple[float, float] = (5.0, math.inf),
+) -> tuple[float, int]:
+    """chi2 of a measured profile against a model profile, and the number of rings used.
+
+    Parameters
+    ----------
+    measured : xarray.Dataset
+        A piv.nc-like dataset: ``omega_norm(r)``, ``omega_err(r)`` or ``omega_norm_err(r)``,
+        optionally ``valid(r)``.
+    model : xarray.Dataset
+        A model.nc-like dataset: ``omega_norm(r)``, ``omega_norm_err(r)``; interpolated
+        linearly to the measured radii.
+    r_range_mm : (float, float)
+        Rings used (mm). The default leaves out r < 5 mm, where omega0 is measured separately.
+
+    Returns
+    -------
+    (float, int)
+    """
+    r = np.asarray(measured["r"], float)
+    w = np.asarray(measured["omega_norm"], float)
+    e = _omega_norm_err(measured)
+    ok = np.isfinite(w) & np.isfinite(e) & (r >= r_range_mm[0]) & (r <= r_range_mm[1])
+    if "valid" in measured:
+        ok &= np.asarray(measured["valid"]).astype(bool)
+    rm = np.asarray(model["r"], float)
+    ok &= (r >= rm.min()) & (r <= rm.max())
+    wm = np.interp(r[ok], rm, np.asarray(model["omega_norm"], float))
+    em = np.interp(r[ok], rm, _omega_norm_err(model))
+    var = e[ok] ** 2 + em**2
+    floor = 1e-12
+    chi2 = float(np.sum((w[ok] - wm) ** 2 / np.maximum(var, floor)))
+    return chi2, int(ok.sum())
+
+
+def fit_mu_rel(
+    measured: xr.Dataset,
+    models: Sequence[xr.Dataset],
+    *,
+    r_range_mm: tuple[float, float] = (5.0, math.inf),
+) -> MuRelFit:
+    """Fit mu_rel: the model profile (over a grid of mu_rel) closest to a measured one.
+
+    Parameters
+    ----------
+    measured : xarray.Dataset
+        The measured profile (piv.nc).
+    models : sequence of xarray.Dataset
+        Model profiles (model.nc) that differ only in their ``mu_rel`` attribute; at least three.
+    r_range_mm : (float, float)
+        Rings used in chi2 (mm).
+
+    Returns
+    -------
+    MuRelFit
+    """
+    if len(models) < 3:
+        raise InputError("fitting mu_rel needs model profiles at three or more mu_rel values")
+    try:
+        mus = np.array([float(m.attrs["mu_rel"]) for m in models])
+    except KeyError:
+        raise InputError("a model dataset has no 'mu_rel' attribute") from None
+    if np.any(mus <= 0) or len(set(mus)) != len(mus):
+        raise InputError(f"mu_rel grid must be positive and distinct, got {sorted(mus)}")
+    order = np.argsort(mus)
+    mus = mus[order]
+    results = [profile_chi2(measured, models[i], r_range_mm=r_range_mm) for i in order]
+    chi2 = np.array([c for c, _ in results])
+    n = results[0][1]
+    grid, chis = tuple(float(m) for m in mus), tuple(float(c) for c in chi2)
+    if n < 3:
+        return MuRelFit(math.nan, math.nan, math.nan, grid, chis, "fewer than 3 valid rings")
+    k = int(np.argmin(chi2))
+    red = float(chi2[k] / max(n - 1, 1))
+    if k == 0 or k == len(mus) - 1:
+        edge = "lowest" if k == 0 else "highest"
+        return MuRelFit(
+            math.nan, math.nan, red, grid, chis, f"chi2 is smallest at the {edge} mu_rel tried"
+        )
+    xs = np.log(mus)
+    lo, hi = xs[k - 1], xs[k + 1]
+
+    def profile(x: float) -> xr.Dataset:
+        j = min(int(np.searchsorted(xs, x, side="right")) - 1, len(xs) - 2)
+        t = (x - xs[j]) / (xs[j + 1] - xs[j])
+        a, b = models[order[j]], models[order[j + 1]]
+        r = np.asarray(a["r"], float)
+
+        def at(ds: xr.Dataset, name: str) -> np.ndarray:
+            return np.interp(r, np.asarray(ds["r"], float), np.asarray(ds[name], float))
+
+        w = (1 - t) * at(a, "omega_norm") + t * at(b, "omega_norm")
+        e = (1 - t) * _omega_norm_err(a) + t * np.interp(
+            r, np.asarray(b["r"], float), _omega_norm_err(b)
+        )
+        return xr.Dataset({"omega_norm": ("r", w), "omega_norm_err": ("r", e)}, coords={"r": r})
+
+    def chi2_at(x: float) -> float:
+        return profile_chi2(measured, profile(x), r_range_mm=r_range_mm)[0]
+
+    best = minimize_scalar(chi2_at, bounds=(lo, hi), method="bounded", options={"xatol": 1e-5})
+    xmin, cmin = float(best.x), float(best.fun)
+    red = cmin / max(n - 1, 1)
+    target = cmin + max(1.0, red)
+    sides = []
+    for edge in (lo, hi):
+        if chi2_at(edge) < target:  # chi2 too flat within the bracket: error unknown
+            sides.append(math.nan)
+        else:
+            sides.append(
+                abs(brentq(lambda x: chi2_at(x) - target, min(xmin, edge), max(xmin, edge)) - xmin)
+            )
+    mu = math.exp(xmin)
+    return MuRelFit(mu, mu * 0.5 * (sides[0] + sides[1]), red, grid, chis, "")

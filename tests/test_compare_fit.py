@@ -1,0 +1,66 @@
+"""Fitting mu_rel: chi2 against model profiles on a grid."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shearzone.compare.fit import fit_mu_rel
+from shearzone.compare.profile import erf_profile
+from shearzone.errors import InputError
+
+R = np.arange(0.5, 100.0, 1.0)
+
+
+def _model(mu: float) -> xr.Dataset:
+    """A stand-in model family: R_s grows with ln(mu_rel), amplitude saturates."""
+    w = erf_profile(R, 60.0 + 5.0 * math.log(mu), 8.0, mu / (mu + 0.1))
+    return xr.Dataset(
+        {
+            "omega_norm": ("r", w),
+            "omega_norm_err": ("r", np.full(R.size, 0.002)),
+        },
+        coords={"r": R},
+        attrs={"mu_rel": mu},
+    )
+
+
+def _measured(mu: float, rng: np.random.Generator, noise: float = 0.002) -> xr.Dataset:
+    m = _model(mu)
+    w = m.omega_norm.values + rng.normal(0, noise, R.size)
+    return xr.Dataset(
+        {
+            "omega_norm": ("r", w),
+            "omega_err": ("r", np.full(R.size, noise * 0.13)),
+            "valid": ("r", np.ones(R.size, int)),
+        },
+        coords={"r": R},
+        attrs={"omega_drive": 0.13},
+    )
+
+
+GRID = [0.05, 0.1, 0.2, 0.4, 0.8, 1.6]
+
+
+def test_fit_recovers_mu_rel_between_grid_points(rng):
+    fit = fit_mu_rel(_measured(0.3, rng), [_model(m) for m in GRID])
+    # The grid doubles each step and profiles are interpolated linearly in ln(mu) between grid
+    # points: that interpolation, not the noise, limits the fit (measured over 20 seeds:
+    # 0.3036 +- 0.0004, a bias of +1.2 %). Allow 3 %.
+    assert fit.mu_rel == pytest.approx(0.3, rel=0.03)
+    assert fit.note == ""
+    assert 0 < fit.mu_rel_err < 0.01
+
+
+def test_minimum_at_grid_edge_is_no_fit(rng):
+    fit = fit_mu_rel(_measured(3.0, rng), [_model(m) for m in GRID])
+    assert math.isnan(fit.mu_rel)
+    assert "highest" in fit.note
+
+
+def test_needs_three_models(rng):
+    with pytest.raises(InputError, match="three or more"):
+        fit_mu_rel(_measured(0.3, rng), [_model(0.1), _model(0.2)])
