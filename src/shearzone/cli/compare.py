@@ -1,13 +1,62 @@
-"""``shearzone compare``: not built yet."""
+"""``shearzone compare PIV.nc [PIV.nc ...]``: shear-zone table, mu_rel fit, figures."""
 
 from __future__ import annotations
 
 import argparse
+import json
+import math
+import sys
+from typing import Any
 
-from ._common import not_built
+_COLUMNS = ("R_s_mm", "delta_mm", "R_s_mm_erf", "delta_mm_erf", "omega0_norm", "mu_rel_fit")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the ``compare`` subcommand."""
-    p = sub.add_parser("compare", help="(not built yet)", description="Not built yet.")
-    p.set_defaults(handler=not_built("compare", "see the open issues"))
+    p = sub.add_parser(
+        "compare",
+        help="R_s, delta, omega0 of each profile; mu_rel fitted against model profiles",
+        description="Extract the shear-zone centre R_s and width delta (shear-rate peak and "
+        "variance; error-function fit) and omega0 from each piv.nc (or model.nc), and fit "
+        "mu_rel against model.nc files at the same H and P.",
+    )
+    p.add_argument("profiles", nargs="+", metavar="PIV.nc", help="measured profiles")
+    p.add_argument(
+        "--model",
+        dest="models",
+        nargs="+",
+        default=[],
+        metavar="MODEL.nc",
+        help="model profiles at three or more mu_rel values per (H, P), to fit mu_rel",
+    )
+    p.add_argument("--json", action="store_true", help="print the table as JSON on stdout")
+    p.add_argument("--figures", metavar="DIR", help="write the figures into DIR")
+    p.add_argument("-o", "--table", metavar="CSV", help="write the table as CSV")
+    p.set_defaults(handler=run)
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, float):
+        return "nan" if math.isnan(v) else f"{v:.4g}"
+    return str(v)
+
+
+def _json_safe(row: dict[str, Any]) -> dict[str, Any]:
+    return {k: (None if isinstance(v, float) and math.isnan(v) else v) for k, v in row.items()}
+
+
+def run(args: argparse.Namespace) -> int:
+    """Parse-free handler: call :func:`shearzone.compare.run_compare` and print its table."""
+    from shearzone.compare import run_compare
+
+    rows = run_compare(
+        args.profiles, models=args.models, figures_dir=args.figures, table=args.table
+    )
+    if args.json:
+        json.dump([_json_safe(r) for r in rows], sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write("source\t" + "\t".join(_COLUMNS) + "\n")
+        for r in rows:
+            sys.stdout.write(r["source"] + "\t" + "\t".join(_fmt(r[c]) for c in _COLUMNS) + "\n")
+    return 0

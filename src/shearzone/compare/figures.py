@@ -1,0 +1,193 @@
+"""The paper's figures from piv.nc / model.nc datasets, and speed-versus-accuracy charts.
+
+Every function draws on a matplotlib Axes it is given (or a new figure) and returns the Figure;
+:func:`save_figure` writes it atomically. Figures are built with matplotlib's object API, never
+pyplot, so no display, backend switch or global figure state is involved.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+from matplotlib.figure import Figure
+
+from .profile import erf_profile, fit_erf
+
+__all__ = [
+    "plot_omega0",
+    "plot_profiles",
+    "plot_speed_accuracy",
+    "plot_zone_trends",
+    "save_figure",
+]
+
+
+def save_figure(fig: Figure, path: str | os.PathLike[str], *, dpi: int = 120) -> Path:
+    """Save `fig` to `path` through a temporary file and a rename."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=path.suffix, dir=path.parent)
+    os.close(fd)
+    try:
+        fig.savefig(tmp, dpi=dpi, bbox_inches="tight")
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def _label(ds: xr.Dataset) -> str:
+    h = ds.attrs.get("fill_height_mm", math.nan)
+    p = ds.attrs.get("pressure_ratio", 0.0)
+    return f"H={float(h):.1f} mm, P/P0={float(p):.2f}"
+
+
+def plot_profiles(
+    measured: Sequence[xr.Dataset],
+    *,
+    models: Sequence[xr.Dataset] = (),
+    title: str = "",
+) -> Figure:
+    """omega/Omega against r: measured rings with error bars and their erf fit, model lines.
+
+    Like the paper's Fig. 2: symbols are measurements (invalid rings left out), dashed lines the
+    error-function fits, solid lines model profiles.
+    """
+    fig = Figure(figsize=(6, 4))
+    ax = fig.subplots()
+    for i, ds in enumerate(measured):
+        color = f"C{i % 10}"
+        r = np.asarray(ds["r"], float)
+        w = np.asarray(ds["omega_norm"], float)
+        ok = np.isfinite(w)
+        if "valid" in ds:
+            ok &= np.asarray(ds["valid"]).astype(bool)
+        err = None
+        if "omega_err" in ds and "omega_drive" in ds.attrs:
+            err = np.asarray(ds["omega_err"], float)[ok] / abs(float(ds.attrs["omega_drive"]))
+        ax.errorbar(r[ok], w[ok], yerr=err, fmt="o", ms=2.5, color=color, label=_label(ds))
+        fit = fit_erf(r, w, valid=ok)
+        if math.isfinite(fit.R_s_mm):
+            rr = np.linspace(r.min(), r.max(), 400)
+            ax.plot(rr, erf_profile(rr, fit.R_s_mm, fit.delta_mm, fit.amplitude), "--", c=color)
+    for j, m in enumerate(models):
+        ax.plot(
+            np.asarray(m["r"]),
+            np.asarray(m["omega_norm"]),
+            "-",
+            color=f"C{(j + len(measured)) % 10}",
+            label=f"model mu_rel={float(m.attrs.get('mu_rel', math.nan)):.3g}",
+        )
+    ax.set_xlabel("r (mm)")
+    ax.set_ylabel(r"$\omega/\Omega$")
+    ax.set_title(title)
+    ax.legend(fontsize=7)
+    return fig
+
+
+def plot_zone_trends(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: float = 75.0) -> Figure:
+    """R_s/R_c and delta/R_c against H/R_c, one line per pressure ratio (the paper's Fig. 4)."""
+    fig = Figure(figsize=(9, 3.5))
+    a1, a2 = fig.subplots(1, 2)
+    by_p: dict[float, list[Mapping[str, Any]]] = {}
+    for row in rows:
+        by_p.setdefault(round(float(row.get("pressure_ratio", 0.0) or 0.0), 3), []).append(row)
+    for i, (p, group) in enumerate(sorted(by_p.items())):
+        group = sorted(group, key=lambda r: float(r["fill_height_mm"]))
+        h = np.array([float(r["fill_height_mm"]) for r in group]) / split_radius_mm
+        for ax, key in ((a1, "R_s_mm"), (a2, "delta_mm")):
+            y = np.array([float(r[key]) for r in group]) / split_radius_mm
+            ax.plot(h, y, "o-", color=f"C{i}", label=f"P/P0={p:g} (shear rate)")
+            y2 = np.array([float(r[key.replace("_mm", "_mm_erf")]) for r in group])
+            ax.plot(h, y2 / split_radius_mm, "s:", color=f"C{i}", mfc="none", label="erf fit")
+    a1.set_ylabel(r"$R_s/R_c$")
+    a2.set_ylabel(r"$\delta/R_c$")
+    for ax in (a1, a2):
+        ax.set_xlabel(r"$H/R_c$")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_omega0(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: float = 75.0) -> Figure:
+    """omega0/Omega against H/R_c, log axis, one line per pressure ratio (the paper's Fig. 3)."""
+    fig = Figure(figsize=(5, 3.5))
+    ax = fig.subplots()
+    by_p: dict[float, list[Mapping[str, Any]]] = {}
+    for row in rows:
+        by_p.setdefault(round(float(row.get("pressure_ratio", 0.0) or 0.0), 3), []).append(row)
+    for i, (p, group) in enumerate(sorted(by_p.items())):
+        group = sorted(group, key=lambda r: float(r["fill_height_mm"]))
+        h = np.array([float(r["fill_height_mm"]) for r in group]) / split_radius_mm
+        y = np.array([float(r["omega0_norm"]) for r in group])
+        e = np.array([float(r.get("omega0_norm_err", math.nan)) for r in group])
+        pos = y > 0
+        ax.errorbar(
+            h[pos],
+            y[pos],
+            yerr=np.where(np.isfinite(e), e, 0)[pos],
+            fmt="o-",
+            color=f"C{i}",
+            label=f"P/P0={p:g}",
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel(r"$H/R_c$")
+    ax.set_ylabel(r"$\omega_0/\Omega$")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def plot_speed_accuracy(
+    rows: Sequence[Mapping[str, Any]],
+    *,
+    speed_key: str = "seconds",
+    error_key: str = "rms_error",
+    label_key: str = "method",
+    title: str = "",
+) -> Figure:
+    """Speed against accuracy: one point per method/setting, both axes logarithmic.
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+        Each with a time (`speed_key`, s; smaller is faster), an error (`error_key`; smaller is
+        better) and a name (`label_key`). Rows whose error is NaN (the method failed) are drawn
+        as crosses on the top edge, so a failure shows instead of vanishing.
+    """
+    fig = Figure(figsize=(5.5, 4))
+    ax = fig.subplots()
+    t = np.array([float(r[speed_key]) for r in rows])
+    e = np.array([float(r[error_key]) for r in rows])
+    ok = np.isfinite(e) & (e > 0) & np.isfinite(t) & (t > 0)
+    ax.scatter(t[ok], e[ok], s=25)
+    top = np.nanmax(e[ok]) * 2 if ok.any() else 1.0
+    ax.scatter(
+        t[~ok & np.isfinite(t)],
+        np.full((~ok & np.isfinite(t)).sum(), top),
+        marker="x",
+        c="r",
+        label="failed (NaN)",
+    )
+    for r, ti, ei, good in zip(rows, t, e, ok, strict=True):
+        ax.annotate(
+            str(r[label_key]),
+            (ti, ei if good else top),
+            fontsize=7,
+            xytext=(3, 3),
+            textcoords="offset points",
+        )
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(f"{speed_key}")
+    ax.set_ylabel(f"{error_key}")
+    ax.set_title(title)
+    if (~ok).any():
+        ax.legend(fontsize=7)
+    return fig

@@ -1,0 +1,81 @@
+"""``shearzone compare``: profiles in, a table of shear-zone figures and optional figures out."""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from shearzone.errors import InputError
+
+from .figures import plot_omega0, plot_profiles, plot_zone_trends, save_figure
+from .summary import load_profile, match_models, zone_summary
+
+__all__ = ["run_compare", "write_table"]
+
+
+def write_table(rows: Sequence[dict[str, Any]], path: str | os.PathLike[str]) -> Path:
+    """Write `rows` as CSV to `path` atomically."""
+    path = Path(path)
+    buf = io.StringIO()
+    writer = csv.DictWriter(buf, fieldnames=list(rows[0]) if rows else [])
+    writer.writeheader()
+    writer.writerows(rows)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.absolute().parent)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(buf.getvalue())
+    os.replace(tmp, path)
+    return path
+
+
+def run_compare(
+    profiles: Sequence[str | os.PathLike[str]],
+    *,
+    models: Sequence[str | os.PathLike[str]] = (),
+    figures_dir: str | os.PathLike[str] | None = None,
+    table: str | os.PathLike[str] | None = None,
+) -> list[dict[str, Any]]:
+    """Extract R_s, delta, omega0 from each profile and fit mu_rel against the model profiles.
+
+    Parameters
+    ----------
+    profiles : sequence of path-like
+        piv.nc (or model.nc) files, one row each.
+    models : sequence of path-like
+        model.nc files; those at a profile's (H, P) with three or more mu_rel values are used
+        to fit mu_rel for it.
+    figures_dir : path-like, optional
+        Folder (created) for ``profiles.png``, and with two or more rows ``zone_trends.png``
+        and ``omega0.png``.
+    table : path-like, optional
+        CSV file for the rows.
+
+    Returns
+    -------
+    list of dict
+        One row per profile, keys as :func:`~shearzone.compare.summary.zone_summary`.
+    """
+    if not profiles:
+        raise InputError("no profile given: name one or more piv.nc files")
+    measured = [load_profile(p) for p in profiles]
+    model_ds = [load_profile(m) for m in models]
+    rows = [
+        zone_summary(ds, models=model_ds, source=str(p))
+        for ds, p in zip(measured, profiles, strict=True)
+    ]
+    if figures_dir is not None:
+        out = Path(figures_dir)
+        out.mkdir(parents=True, exist_ok=True)
+        matched = [m for ds in measured for m in match_models(ds, model_ds)]
+        save_figure(plot_profiles(measured, models=matched), out / "profiles.png")
+        if len(rows) >= 2:
+            rc = float(measured[0].attrs.get("split_radius_mm", 75.0))
+            save_figure(plot_zone_trends(rows, split_radius_mm=rc), out / "zone_trends.png")
+            save_figure(plot_omega0(rows, split_radius_mm=rc), out / "omega0.png")
+    if table is not None:
+        write_table(rows, table)
+    return rows

@@ -1,0 +1,128 @@
+"""One row per profile: where the shear zone sits, how wide it is, omega0, and the fitted mu_rel."""
+
+from __future__ import annotations
+
+import math
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from shearzone.errors import InputError
+
+from .fit import fit_mu_rel
+from .profile import fit_erf, shear_rate_zone
+
+__all__ = ["load_profile", "match_models", "zone_summary"]
+
+# Two datasets describe the same (H, P) when these agree to within this (mm, and 1).
+_H_TOL_MM = 0.05
+_P_TOL = 1e-3
+
+
+def load_profile(path: str | os.PathLike[str]) -> xr.Dataset:
+    """Open a piv.nc or model.nc and check it has a surface profile ``omega_norm(r)``."""
+    path = Path(path)
+    try:
+        ds = xr.load_dataset(path)
+    except FileNotFoundError:
+        raise InputError(f"{path}: no such file") from None
+    except (OSError, ValueError) as exc:
+        raise InputError(f"{path}: not a readable netCDF file ({exc})") from None
+    if "omega_norm" not in ds or "r" not in ds.coords:
+        raise InputError(f"{path}: has no omega_norm(r); is it a piv.nc or model.nc?")
+    ds.attrs.setdefault("source", str(path))
+    return ds
+
+
+def _attr(ds: xr.Dataset, name: str) -> float:
+    value = ds.attrs.get(name, math.nan)
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def match_models(measured: xr.Dataset, models: Sequence[xr.Dataset]) -> list[xr.Dataset]:
+    """The model datasets with the same filling height and pressure ratio as `measured`."""
+    h, p = _attr(measured, "fill_height_mm"), _attr(measured, "pressure_ratio")
+    if math.isnan(p):
+        p = 0.0
+    out = []
+    for m in models:
+        hm, pm = _attr(m, "fill_height_mm"), _attr(m, "pressure_ratio")
+        if abs(hm - h) <= _H_TOL_MM and abs((0.0 if math.isnan(pm) else pm) - p) <= _P_TOL:
+            out.append(m)
+    return out
+
+
+def zone_summary(
+    ds: xr.Dataset,
+    *,
+    models: Sequence[xr.Dataset] = (),
+    source: str | None = None,
+) -> dict[str, Any]:
+    """Shear-zone figures of one profile (a piv.nc or model.nc dataset).
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        ``omega_norm(r)`` with, where present, ``valid(r)``, ``omega_err(r)`` or
+        ``omega_norm_err(r)``, ``omega0_norm`` and the attributes ``fill_height_mm``,
+        ``pressure_ratio``, ``split_radius_mm``.
+    models : sequence of xarray.Dataset
+        Model profiles; those at the same (H, P) are used to fit mu_rel when there are three or
+        more of them (else ``mu_rel_fit`` is NaN with a note).
+    source : str, optional
+        Name for the row; default the dataset's ``source`` attribute.
+
+    Returns
+    -------
+    dict
+        ``source, fill_height_mm, pressure_ratio, R_s_mm, delta_mm, R_s_mm_erf, delta_mm_erf,
+        erf_residual_rms, omega0_norm, omega0_norm_err, mu_rel_fit, mu_rel_fit_err,
+        mu_rel_fit_note, valid_fraction`` (mm, 1). Missing quantities are NaN, never a guess.
+    """
+    r = np.asarray(ds["r"], float)
+    w = np.asarray(ds["omega_norm"], float)
+    valid = np.asarray(ds["valid"]) if "valid" in ds else np.isfinite(w).astype(int)
+    err = None
+    if "omega_norm_err" in ds:
+        err = np.asarray(ds["omega_norm_err"], float)
+    elif "omega_err" in ds and "omega_drive" in ds.attrs:
+        err = np.asarray(ds["omega_err"], float) / abs(float(ds.attrs["omega_drive"]))
+    zone = shear_rate_zone(r, w, valid=valid)
+    erf = fit_erf(r, w, omega_norm_err=err, valid=valid)
+    o0 = float(ds["omega0_norm"]) if "omega0_norm" in ds else math.nan
+    o0e = math.nan
+    if "omega0_norm_err" in ds:
+        o0e = float(ds["omega0_norm_err"])
+    elif "omega0_err" in ds and "omega_drive" in ds.attrs:
+        o0e = float(ds["omega0_err"]) / abs(float(ds.attrs["omega_drive"]))
+    row: dict[str, Any] = {
+        "source": source or str(ds.attrs.get("source", "")),
+        "fill_height_mm": _attr(ds, "fill_height_mm"),
+        "pressure_ratio": _attr(ds, "pressure_ratio"),
+        "R_s_mm": zone.R_s_mm,
+        "delta_mm": zone.delta_mm,
+        "R_s_mm_erf": erf.R_s_mm,
+        "delta_mm_erf": erf.delta_mm,
+        "erf_residual_rms": erf.residual_rms,
+        "omega0_norm": o0,
+        "omega0_norm_err": o0e,
+        "valid_fraction": float(np.mean(valid.astype(bool))) if valid.size else math.nan,
+    }
+    same = match_models(ds, models)
+    if len(same) >= 3:
+        fit = fit_mu_rel(ds, same)
+        row.update(mu_rel_fit=fit.mu_rel, mu_rel_fit_err=fit.mu_rel_err, mu_rel_fit_note=fit.note)
+    else:
+        row.update(
+            mu_rel_fit=math.nan,
+            mu_rel_fit_err=math.nan,
+            mu_rel_fit_note=f"{len(same)} model profile(s) at this H and P; three or more needed",
+        )
+    return {k: (float(v) if isinstance(v, np.floating) else v) for k, v in row.items()}

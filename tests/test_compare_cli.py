@@ -1,0 +1,114 @@
+"""``shearzone compare`` end to end on contract-shaped files."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from shearzone._files import write_netcdf_atomic
+from shearzone.cli import main
+from shearzone.compare.figures import plot_speed_accuracy, save_figure
+from shearzone.compare.profile import erf_profile
+
+R = np.arange(0.25, 100.0, 0.5)
+
+
+def _piv(path, *, H=20.0, P=0.0, R_s=60.0, delta=8.0, amp=1.0, omega_drive=0.13):
+    w = erf_profile(R, R_s, delta, amp)
+    lab = lambda u, n: {"units": u, "long_name": n}  # noqa: E731
+    ds = xr.Dataset(
+        {
+            "omega": ("r", w * omega_drive, lab("rad s-1", "surface angular velocity")),
+            "omega_err": ("r", np.full(R.size, 1e-4), lab("rad s-1", "error of omega")),
+            "omega_norm": ("r", w, lab("1", "omega / Omega")),
+            "valid": ("r", np.ones(R.size, np.int8), lab("1", "ring measured")),
+            "omega0_norm": ((), float(w[0]), lab("1", "omega0 / Omega")),
+        },
+        coords={"r": ("r", R, lab("mm", "ring centre radius"))},
+        attrs={
+            "omega_drive": omega_drive,
+            "fill_height_mm": H,
+            "pressure_ratio": P,
+            "split_radius_mm": 75.0,
+        },
+    )
+    return write_netcdf_atomic(ds, path)
+
+
+def _model(path, *, H, mu, R_s):
+    w = erf_profile(R, R_s, 8.0, 1.0)
+    lab = lambda u, n: {"units": u, "long_name": n}  # noqa: E731
+    ds = xr.Dataset(
+        {
+            "omega_norm": ("r", w, lab("1", "omega / Omega")),
+            "omega_norm_err": ("r", np.full(R.size, 1e-3), lab("1", "error")),
+        },
+        coords={"r": ("r", R, lab("mm", "radius"))},
+        attrs={"mu_rel": mu, "fill_height_mm": H, "pressure_ratio": 0.0},
+    )
+    return write_netcdf_atomic(ds, path)
+
+
+def test_json_table_has_contract_keys_and_values(tmp_path, capsys):
+    a = _piv(tmp_path / "a.nc", H=15.0, R_s=65.0, delta=6.0)
+    b = _piv(tmp_path / "b.nc", H=25.0, R_s=55.0, delta=9.0)
+    models = [
+        _model(tmp_path / f"m{i}.nc", H=15.0, mu=mu, R_s=60.0 + 2.0 * i)
+        for i, mu in enumerate([0.1, 0.2, 0.4, 0.8, 1.6])
+    ]
+    figs = tmp_path / "figs"
+    status = main(
+        ["compare", str(a), str(b), "--model", *map(str, models), "--json", "--figures", str(figs)]
+    )
+    assert status == 0
+    rows = json.loads(capsys.readouterr().out)
+    keys = {
+        "source",
+        "fill_height_mm",
+        "pressure_ratio",
+        "R_s_mm",
+        "delta_mm",
+        "R_s_mm_erf",
+        "delta_mm_erf",
+        "omega0_norm",
+        "mu_rel_fit",
+    }
+    assert all(keys <= set(r) for r in rows)
+    assert rows[0]["R_s_mm"] == pytest.approx(65.0, abs=0.02)
+    assert rows[1]["delta_mm_erf"] == pytest.approx(9.0, rel=1e-4)
+    # a: R_s = 65 lies between the models at mu 0.4 (R_s 64) and 0.8 (66): halfway in ln(mu).
+    assert rows[0]["mu_rel_fit"] == pytest.approx(math.sqrt(0.4 * 0.8), rel=0.02)
+    assert rows[1]["mu_rel_fit"] is None  # no model at H = 25 mm: null, not a number
+    assert {p.name for p in figs.iterdir()} == {"profiles.png", "zone_trends.png", "omega0.png"}
+
+
+def test_missing_file_is_one_line_and_status_2(tmp_path, capsys):
+    status = main(["compare", str(tmp_path / "nope.nc")])
+    assert status == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "nope.nc" in err
+
+
+def test_file_without_profile_is_refused(tmp_path, capsys):
+    lab = {"units": "1", "long_name": "x"}
+    path = write_netcdf_atomic(xr.Dataset({"x": ((), 1.0, lab)}), tmp_path / "x.nc")
+    assert main(["compare", str(path)]) == 2
+    assert "has no omega_norm" in capsys.readouterr().err
+
+
+def test_speed_accuracy_chart_shows_failures(tmp_path):
+    rows = [
+        {"method": "fast", "seconds": 0.01, "rms_error": 0.01},
+        {"method": "good", "seconds": 1.0, "rms_error": 0.0005},
+        {"method": "broke", "seconds": 0.1, "rms_error": math.nan},
+    ]
+    fig = plot_speed_accuracy(rows)
+    texts = [t.get_text() for t in fig.axes[0].texts]
+    assert texts == ["fast", "good", "broke"]
+    assert fig.axes[0].get_legend() is not None  # the failure is labelled, not dropped
+    path = save_figure(fig, tmp_path / "c.png")
+    assert path.stat().st_size > 1000
