@@ -81,3 +81,27 @@ def test_invalid_rings_are_ignored():
     w_bad[::7] = 5.0  # garbage where invalid
     zone = shear_rate_zone(R, w_bad, valid=valid)
     assert zone.R_s_mm == pytest.approx(60.0, abs=0.05)
+
+
+@pytest.mark.parametrize("noise", [0.0015, 0.005])
+def test_shear_rate_zone_error_matches_scatter(noise):
+    """The resampled errors must be the errors the estimator actually makes."""
+    est, stated = [], []
+    for seed in range(60):
+        w = erf_profile(R, 60.0, 8.0, 1.0) + np.random.default_rng(seed).normal(0, noise, R.size)
+        z = shear_rate_zone(R, w, omega_norm_err=np.full(R.size, noise), seed=seed)
+        est.append((z.R_s_mm, z.delta_mm))
+        stated.append((z.R_s_err_mm, z.delta_err_mm))
+    actual = np.std(est, axis=0)
+    # 60 seeds know a spread to ~9 % and each stated error comes from 32 copies (~13 %); the
+    # resampling adds its noise to the data's, so it may overstate by up to ~20 % (measured:
+    # 0.195 vs 0.202 mm and 0.096 vs 0.089 mm at 0.0015). Allow a factor 0.7..1.45.
+    ratio = np.median(stated, axis=0) / actual
+    assert np.all((ratio > 0.7) & (ratio < 1.45)), ratio
+
+
+def test_shear_rate_zone_says_nan_where_noise_swamps_it(rng):
+    # At noise 0.02 the unguarded estimate was off by 5 mm RMS (bench_compare): now it says NaN.
+    w = erf_profile(R, 60.0, 8.0, 1.0) + rng.normal(0, 0.02, R.size)
+    z = shear_rate_zone(R, w, omega_norm_err=np.full(R.size, 0.02))
+    assert math.isnan(z.R_s_mm) and math.isnan(z.delta_mm)

@@ -46,11 +46,15 @@ class ShearRateZone:
         sqrt(2 * variance) of s about R_s within the window (mm); NaN when undefined.
     window_mm : tuple of float
         The radial window over which the variance was taken (mm).
+    R_s_err_mm, delta_err_mm : float
+        One-sigma errors from resampling (mm); NaN when no ring errors were given.
     """
 
     R_s_mm: float
     delta_mm: float
     window_mm: tuple[float, float]
+    R_s_err_mm: float = math.nan
+    delta_err_mm: float = math.nan
 
 
 @dataclass(frozen=True)
@@ -99,11 +103,20 @@ def shear_rate_zone(
     omega_norm: np.ndarray,
     *,
     valid: np.ndarray | None = None,
+    omega_norm_err: np.ndarray | None = None,
+    n_resample: int = 32,
+    seed: int = 0,
     smooth_mm: float = 2.0,
     window_sigmas: float = 4.0,
     min_points: int = 8,
 ) -> ShearRateZone:
     """Centre and width of the shear zone from the peak and variance of the shear rate.
+
+    With `omega_norm_err` the errors of R_s and delta are the spread of the estimates over
+    `n_resample` copies of the profile with Gaussian noise of that size added (a parametric
+    resampling around the data, so slightly conservative). Where the estimator breaks down the
+    answer is NaN, not a number that merely looks like one: when more than 20 % of the copies
+    give no zone, or the spread of R_s exceeds half the width.
 
     Parameters
     ----------
@@ -123,15 +136,63 @@ def shear_rate_zone(
         -0.13 %); a wider window lets far-field noise in.
     min_points : int
         Fewer usable points than this give NaN.
+    omega_norm_err : array (n,), optional
+        One-sigma errors of `omega_norm` (1), for the error estimate.
+    n_resample : int
+        Copies used for the error estimate (with `omega_norm_err`).
+    seed : int
+        Seed of the resampling noise.
 
     Returns
     -------
     ShearRateZone
-        NaN fields when the profile has no decreasing zone (e.g. all zero: a closed band).
+        NaN fields when the profile has no decreasing zone (e.g. all zero: a closed band) or
+        when the estimate is unstable (see above).
     """
     if smooth_mm < 0 or window_sigmas <= 0:
         raise InputError("smooth_mm must be >= 0 and window_sigmas > 0")
+    kw = {"smooth_mm": smooth_mm, "window_sigmas": window_sigmas, "min_points": min_points}
     r, w = _clean(r_mm, omega_norm, valid)
+    zone = _shear_rate_zone(r, w, **kw)
+    if omega_norm_err is None or n_resample < 2 or not math.isfinite(zone.R_s_mm):
+        return zone
+    e = _clean_like(r_mm, omega_norm, valid, omega_norm_err)
+    e = np.where(np.isfinite(e), e, 0.0)
+    rng = np.random.default_rng(seed)
+    est = np.array(
+        [
+            (z.R_s_mm, z.delta_mm)
+            for z in (
+                _shear_rate_zone(r, w + rng.normal(0.0, 1.0, w.size) * e, **kw)
+                for _ in range(n_resample)
+            )
+        ]
+    )
+    ok = np.isfinite(est).all(axis=1)
+    if ok.mean() < 0.8:
+        return ShearRateZone(math.nan, math.nan, zone.window_mm)
+    rs_err, d_err = (float(v) for v in np.std(est[ok], axis=0, ddof=1))
+    if rs_err > 0.5 * zone.delta_mm:
+        return ShearRateZone(math.nan, math.nan, zone.window_mm, rs_err, d_err)
+    return ShearRateZone(zone.R_s_mm, zone.delta_mm, zone.window_mm, rs_err, d_err)
+
+
+def _clean_like(
+    r_mm: np.ndarray, omega_norm: np.ndarray, valid: np.ndarray | None, other: np.ndarray
+) -> np.ndarray:
+    """`other` with the rows :func:`_clean` keeps, in its order."""
+    r = np.asarray(r_mm, float)
+    w = np.asarray(omega_norm, float)
+    keep = np.isfinite(r) & np.isfinite(w)
+    if valid is not None:
+        keep &= np.asarray(valid).astype(bool)
+    o = np.asarray(other, float)[keep]
+    return o[np.argsort(r[keep])]
+
+
+def _shear_rate_zone(
+    r: np.ndarray, w: np.ndarray, *, smooth_mm: float, window_sigmas: float, min_points: int
+) -> ShearRateZone:
     nan = ShearRateZone(math.nan, math.nan, (math.nan, math.nan))
     if r.size < min_points:
         return nan
@@ -227,11 +288,7 @@ def fit_erf(
     r, w = _clean(r_mm, omega_norm, valid)
     sig = None
     if omega_norm_err is not None:
-        e = np.asarray(omega_norm_err, float)
-        keep = np.isfinite(np.asarray(r_mm, float)) & np.isfinite(np.asarray(omega_norm, float))
-        if valid is not None:
-            keep &= np.asarray(valid).astype(bool)
-        e = e[keep][np.argsort(np.asarray(r_mm, float)[keep])]
+        e = _clean_like(r_mm, omega_norm, valid, omega_norm_err)
         sig = np.where(np.isfinite(e) & (e > 0), e, np.nan)
     if r_range_mm is not None:
         m = (r >= r_range_mm[0]) & (r <= r_range_mm[1])
@@ -243,11 +300,19 @@ def fit_erf(
     nan = ErfFit(*([math.nan] * 7))
     if r.size < 4:
         return nan
-    zone = shear_rate_zone(r, w)
-    amp0 = float(np.nanmax(w))
-    if not math.isfinite(zone.R_s_mm) or not amp0 > 0:
+    # Start where a running median of the profile first falls below half of its inner level:
+    # robust to noise, so the fit does not inherit the failures of the shear-rate estimator.
+    k = max(3, r.size // 40) | 1
+    pad = np.pad(w, k // 2, mode="edge")
+    med = np.median(np.lib.stride_tricks.sliding_window_view(pad, k), axis=1)
+    amp0 = float(np.max(med))
+    if not amp0 > 0:
         return nan
-    p0 = (zone.R_s_mm, max(zone.delta_mm, 1e-3 * (r[-1] - r[0])), amp0)
+    below = np.nonzero(med < 0.5 * amp0)[0]
+    below = below[below > int(np.argmax(med))]
+    if below.size == 0:
+        return nan
+    p0 = (float(r[below[0]]), 0.05 * float(r[-1] - r[0]), amp0)
     try:
         popt, pcov = curve_fit(
             erf_profile,

@@ -82,9 +82,10 @@ def zone_summary(
     Returns
     -------
     dict
-        ``source, fill_height_mm, pressure_ratio, R_s_mm, delta_mm, R_s_mm_erf, delta_mm_erf,
-        erf_residual_rms, omega0_norm, omega0_norm_err, mu_rel_fit, mu_rel_fit_err,
-        mu_rel_fit_note, valid_fraction`` (mm, 1). Missing quantities are NaN, never a guess.
+        ``source, fill_height_mm, pressure_ratio, R_s_mm, R_s_err_mm, delta_mm, delta_err_mm,
+        R_s_mm_erf, R_s_err_mm_erf, delta_mm_erf, delta_err_mm_erf, erf_residual_rms,
+        omega0_norm, omega0_norm_err, valid_fraction, mu_rel_fit, mu_rel_fit_err,
+        mu_rel_fit_note`` (mm, 1). Missing quantities are NaN, never a guess.
     """
     r = np.asarray(ds["r"], float)
     w = np.asarray(ds["omega_norm"], float)
@@ -94,7 +95,7 @@ def zone_summary(
         err = np.asarray(ds["omega_norm_err"], float)
     elif "omega_err" in ds and "omega_drive" in ds.attrs:
         err = np.asarray(ds["omega_err"], float) / abs(float(ds.attrs["omega_drive"]))
-    zone = shear_rate_zone(r, w, valid=valid)
+    zone = shear_rate_zone(r, w, valid=valid, omega_norm_err=err)
     erf = fit_erf(r, w, omega_norm_err=err, valid=valid)
     o0 = float(ds["omega0_norm"]) if "omega0_norm" in ds else math.nan
     o0e = math.nan
@@ -107,9 +108,13 @@ def zone_summary(
         "fill_height_mm": _attr(ds, "fill_height_mm"),
         "pressure_ratio": _attr(ds, "pressure_ratio"),
         "R_s_mm": zone.R_s_mm,
+        "R_s_err_mm": zone.R_s_err_mm,
         "delta_mm": zone.delta_mm,
+        "delta_err_mm": zone.delta_err_mm,
         "R_s_mm_erf": erf.R_s_mm,
+        "R_s_err_mm_erf": erf.R_s_err_mm,
         "delta_mm_erf": erf.delta_mm,
+        "delta_err_mm_erf": erf.delta_err_mm,
         "erf_residual_rms": erf.residual_rms,
         "omega0_norm": o0,
         "omega0_norm_err": o0e,
