@@ -1,0 +1,269 @@
+"""Rendering: grains as smooth analytic intensity profiles evaluated at pixel centres.
+
+Each bead of radius a (px) centred at the float position (x0, y0) contributes, at a pixel centre
+(x, y) with d = |(x, y) - (x0, y0)|, u = (x - x0)/a, v = (y - y0)/a:
+
+- coverage ``m = erfc((d - a) / (sqrt(2) sigma)) / 2``: a disc blurred by a Gaussian of standard
+  deviation sigma = ``Look.blur_px`` (the edge of a disc convolved with the PSF), or ``d < a`` when
+  ``Look.sharp``;
+- body ``albedo * (AMBIENT + DIFFUSE * (Lx u + Ly v + Lz (1 - u^2 - v^2)))``, a polynomial dome lit
+  from the lamp direction L (smooth, so it adds no high frequencies);
+- a specular highlight and a weaker refracted caustic: Gaussians at fixed offsets from the centre
+  along the lamp direction (they translate with the grain but do not turn with it), their widths
+  widened by the blur.
+
+Everything is a smooth function of (x - x0, y - y0) with a Gaussian edge spectrum, so sampled
+intensities move faithfully with sub-pixel shifts (no peak locking from the renderer); the
+``sharp`` mode is deliberately aliased. Contributions are summed per pixel as coverage C, body
+B and highlight S, which makes the result independent of the order of the grains and identical
+between the engines; overlaps (small after packing) are blended:
+``I = bg (1 - min(C,1)) + B min(C,1)/C + S``.
+
+Two engines: ``"numba"`` (a compiled loop splatting each grain within its bounding box) and
+``"numpy"`` (the same arithmetic, vectorised over chunks of grains with ``np.bincount``).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+import numpy as np
+from scipy import special
+
+from shearzone.errors import InputError
+
+Engine = Literal["auto", "numba", "numpy"]
+
+# Lamp above-left of the frame (image coordinates: x to the right, y down); unit vector.
+_L = np.array([-0.45, -0.55, 1.0])
+LAMP = _L / np.linalg.norm(_L)
+_H = LAMP + np.array([0.0, 0.0, 1.0])
+HALF = _H / np.linalg.norm(_H)  # half vector: where the specular normal points
+AMBIENT = 0.18
+DIFFUSE = 0.30
+SPEC_PEAK = 0.55
+SPEC_WIDTH = 0.14  # in units of the grain radius
+CAUSTIC_PEAK = 0.10
+CAUSTIC_WIDTH = 0.30
+CAUSTIC_OFFSET = -0.45  # along the half vector, in units of the radius (opposite the lamp)
+EDGE_REACH = 4.0  # pixels farther than a + EDGE_REACH * sigma from the centre are skipped
+EXP_CUT = 30.0  # Gaussian terms below exp(-30) are skipped (same rule in both engines)
+
+
+def resolve_engine(engine: str) -> str:
+    """Return ``"numba"`` or ``"numpy"`` for `engine` (``"auto"`` prefers numba)."""
+    if engine not in ("auto", "numba", "numpy"):
+        raise InputError(f"engine (--engine) must be 'auto', 'numba' or 'numpy', got {engine!r}")
+    if engine == "numpy":
+        return "numpy"
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        if engine == "numba":
+            raise InputError("engine 'numba' requested but numba is not installed") from None
+        return "numpy"
+    return "numba"
+
+
+def _grain_constants(radius_px: np.ndarray, sigma: float, sharp: bool) -> tuple[np.ndarray, ...]:
+    """Per-grain half box size (px) and highlight widths^2 (px^2)."""
+    a = np.asarray(radius_px, dtype=np.float64)
+    reach = a + (0.0 if sharp else EDGE_REACH * sigma)
+    half = np.ceil(reach).astype(np.int64) + 1
+    s2 = 0.0 if sharp else sigma * sigma
+    spec_w2 = (SPEC_WIDTH * a) ** 2 + s2
+    caus_w2 = (CAUSTIC_WIDTH * a) ** 2 + s2
+    # keep the integrated highlight constant when the blur widens it
+    spec_amp = SPEC_PEAK * (SPEC_WIDTH * a) ** 2 / spec_w2
+    caus_amp = CAUSTIC_PEAK * (CAUSTIC_WIDTH * a) ** 2 / caus_w2
+    return half, spec_w2, caus_w2, spec_amp, caus_amp, reach
+
+
+def splat(
+    x_px: np.ndarray,
+    y_px: np.ndarray,
+    radius_px: np.ndarray,
+    albedo: np.ndarray,
+    *,
+    shape: tuple[int, int],
+    sigma: float,
+    sharp: bool,
+    engine: str = "auto",
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Accumulate coverage, body and highlight images (float64, shape (H, W)) of the grains.
+
+    Parameters
+    ----------
+    x_px, y_px : numpy.ndarray
+        Grain centres in pixel-centre coordinates (px): x = column, y = row.
+    radius_px : numpy.ndarray
+        Grain radii (px).
+    albedo : numpy.ndarray
+        Relative brightness of each grain (1).
+    shape : (int, int)
+        (H, W) of the image (px).
+    sigma : float
+        Gaussian blur (px); ignored when `sharp`.
+    sharp : bool
+        Hard-edged, point-sampled grains.
+    engine : {"auto", "numba", "numpy"}
+    """
+    x = np.ascontiguousarray(x_px, dtype=np.float64)
+    y = np.ascontiguousarray(y_px, dtype=np.float64)
+    a = np.ascontiguousarray(radius_px, dtype=np.float64)
+    alb = np.ascontiguousarray(albedo, dtype=np.float64)
+    half, spec_w2, caus_w2, spec_amp, caus_amp, reach = _grain_constants(a, sigma, sharp)
+    args = (x, y, a, alb, half, spec_w2, caus_w2, spec_amp, caus_amp)
+    h, w = shape
+    if resolve_engine(engine) == "numba":
+        from ._kernel import splat_numba
+
+        cover = np.zeros((h, w))
+        body = np.zeros((h, w))
+        spec = np.zeros((h, w))
+        const = _shading_constants(sigma, sharp)
+        splat_numba(cover, body, spec, *args, *const, reach)
+        return cover, body, spec
+    return _splat_numpy(*args, reach, shape=shape, sigma=sigma, sharp=sharp)
+
+
+def _shading_constants(sigma: float, sharp: bool) -> tuple[float, ...]:
+    inv = 0.0 if sharp else 1.0 / (math.sqrt(2.0) * sigma)
+    return (
+        float(inv),
+        bool(sharp),
+        float(LAMP[0]),
+        float(LAMP[1]),
+        float(LAMP[2]),
+        float(HALF[0]),
+        float(HALF[1]),
+        AMBIENT,
+        DIFFUSE,
+        CAUSTIC_OFFSET,
+    )
+
+
+def _splat_numpy(
+    x: np.ndarray,
+    y: np.ndarray,
+    a: np.ndarray,
+    alb: np.ndarray,
+    half: np.ndarray,
+    spec_w2: np.ndarray,
+    caus_w2: np.ndarray,
+    spec_amp: np.ndarray,
+    caus_amp: np.ndarray,
+    reach: np.ndarray,
+    *,
+    shape: tuple[int, int],
+    sigma: float,
+    sharp: bool,
+    chunk: int = 1024,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    h, w = shape
+    cover = np.zeros(h * w)
+    body = np.zeros(h * w)
+    spec = np.zeros(h * w)
+    if x.size == 0:
+        return cover.reshape(h, w), body.reshape(h, w), spec.reshape(h, w)
+    hmax = int(half.max())
+    off = np.arange(-hmax, hmax + 1)
+    inv = 0.0 if sharp else 1.0 / (math.sqrt(2.0) * sigma)
+    lx, ly, lz = LAMP
+    hx, hy = HALF[0], HALF[1]
+    for s in range(0, x.size, chunk):
+        sl = slice(s, s + chunk)
+        cx = np.floor(x[sl] + 0.5).astype(np.int64)
+        cy = np.floor(y[sl] + 0.5).astype(np.int64)
+        cols = cx[:, None] + off[None, :]  # (n, K)
+        rows = cy[:, None] + off[None, :]
+        dx = (cols - x[sl, None])[:, None, :]  # (n, 1, K)
+        dy = (rows - y[sl, None])[:, :, None]  # (n, K, 1)
+        hs = half[sl, None]
+        ok_c = (np.abs(off)[None, :] <= hs) & (cols >= 0) & (cols < w)
+        ok_r = (np.abs(off)[None, :] <= hs) & (rows >= 0) & (rows < h)
+        d2 = dx * dx + dy * dy
+        ok = ok_r[:, :, None] & ok_c[:, None, :] & (d2 <= reach[sl, None, None] ** 2)
+        ai = a[sl, None, None]
+        d = np.sqrt(d2)
+        if sharp:
+            m = (d < ai).astype(np.float64)
+        else:
+            m = 0.5 * special.erfc((d - ai) * inv)
+        u = dx / ai
+        v = dy / ai
+        shade = AMBIENT + DIFFUSE * (lx * u + ly * v + lz * (1.0 - u * u - v * v))
+        b = m * alb[sl, None, None] * shade
+        ex = dx - hx * ai
+        ey = dy - hy * ai
+        q = (ex * ex + ey * ey) * (1.0 / (2 * spec_w2[sl, None, None]))
+        sp = np.where(q < EXP_CUT, spec_amp[sl, None, None] * np.exp(-q), 0.0)
+        ex = dx - CAUSTIC_OFFSET * hx * ai
+        ey = dy - CAUSTIC_OFFSET * hy * ai
+        q = (ex * ex + ey * ey) * (1.0 / (2 * caus_w2[sl, None, None]))
+        sp += np.where(q < EXP_CUT, caus_amp[sl, None, None] * np.exp(-q), 0.0)
+        flat = (rows[:, :, None] * w + cols[:, None, :])[ok]
+        cover += np.bincount(flat, weights=m[ok], minlength=h * w)
+        body += np.bincount(flat, weights=b[ok], minlength=h * w)
+        spec += np.bincount(flat, weights=sp[ok], minlength=h * w)
+    return cover.reshape(h, w), body.reshape(h, w), spec.reshape(h, w)
+
+
+def composite(
+    cover: np.ndarray, body: np.ndarray, spec: np.ndarray, background: np.ndarray
+) -> np.ndarray:
+    """Blend the accumulated grain images over `background` (see module docstring)."""
+    k = np.minimum(cover, 1.0)
+    scale = np.divide(k, cover, out=np.zeros_like(cover), where=cover > 0)
+    return background * (1.0 - k) + body * scale + spec
+
+
+def render_grains(
+    x_px: np.ndarray,
+    y_px: np.ndarray,
+    radius_px: np.ndarray,
+    *,
+    shape: tuple[int, int],
+    albedo: np.ndarray | None = None,
+    blur_px: float = 0.8,
+    sharp: bool = False,
+    background: float = 0.0,
+    engine: Engine = "auto",
+) -> np.ndarray:
+    """Render beads at exact float positions on a uniform background, without any nuisance.
+
+    Parameters
+    ----------
+    x_px, y_px : array_like
+        Grain centres in pixel-centre coordinates (px): x = column, y = row, (0, 0) = centre of
+        the first pixel.
+    radius_px : array_like
+        Grain radii (px), broadcast against `x_px`.
+    shape : (int, int)
+        (H, W) of the image (px).
+    albedo : array_like, optional
+        Relative brightness of each grain (1); default 1.
+    blur_px : float
+        Gaussian optical blur (px).
+    sharp : bool
+        Hard-edged, point-sampled (aliased) grains instead.
+    background : float
+        Grey level between grains (fraction of full scale).
+    engine : {"auto", "numba", "numpy"}
+
+    Returns
+    -------
+    numpy.ndarray
+        Float64 image of shape `shape`, intensities as fractions of full scale.
+    """
+    x = np.atleast_1d(np.asarray(x_px, dtype=float))
+    y = np.atleast_1d(np.asarray(y_px, dtype=float))
+    a = np.broadcast_to(np.asarray(radius_px, dtype=float), x.shape)
+    if np.any(a <= 0):
+        raise InputError("radius_px must be > 0")
+    alb = np.ones_like(x) if albedo is None else np.broadcast_to(np.asarray(albedo, float), x.shape)
+    cover, body, spec = splat(
+        x, y, a, alb, shape=tuple(shape), sigma=float(blur_px), sharp=sharp, engine=engine
+    )
+    return composite(cover, body, spec, np.full(tuple(shape), float(background)))

@@ -1,0 +1,368 @@
+"""The synthetic rotating-grain footage: folder contract, truth, rendering fidelity, bad input."""
+
+from __future__ import annotations
+
+import math
+
+import cv2
+import numpy as np
+import pytest
+import xarray as xr
+
+from shearzone._files import check_labelled
+from shearzone.cli import main
+from shearzone.data_synthetic import (
+    Camera,
+    ErfProfile,
+    Look,
+    Scene,
+    TabulatedProfile,
+    omega0_norm,
+    profile_shape,
+    render_frames,
+    render_grains,
+    synthesize,
+    truth_dataset,
+)
+from shearzone.errors import InputError, OutputExistsError
+from shearzone.experiment import read_experiment
+
+ENGINES = ["numba", "numpy"]
+
+# A small cell so the tests render in milliseconds: R = 20 mm on 96 px (0.458 mm/px, beads ~4 px).
+SMALL = Scene(cell_radius_mm=20.0, split_radius_mm=15.0, fill_height_mm=5.0)
+SMALL_CAM = Camera(size_px=(96, 96))
+
+
+def _centroid(img: np.ndarray) -> tuple[float, float]:
+    yy, xx = np.indices(img.shape)
+    m = img.sum()
+    return float((img * xx).sum() / m), float((img * yy).sum() / m)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+@pytest.mark.parametrize("axis", ["x", "y"])
+def test_subpixel_shift_moves_centroid_exactly(engine, axis):
+    # One bead (radius 4.5 px: 2 mm at 0.22 mm/px) moved by k/10 px, k = 0..10, on a black
+    # background. The bead profile is analytic and band-limited (Gaussian edge, sigma 0.8 px),
+    # so the sampled centroid must follow the true shift. Tolerance 0.01 px as asked; the
+    # measured error is ~1e-5 px (edge truncation at 4 sigma, exp(-8) of the edge weight).
+    x0, y0 = 20.13, 19.71
+    base = None
+    for k in range(11):
+        dx, dy = (k / 10, 0.0) if axis == "x" else (0.0, k / 10)
+        img = render_grains([x0 + dx], [y0 + dy], [4.5], shape=(41, 41), engine=engine)
+        cx, cy = _centroid(img)
+        if base is None:
+            base = (cx, cy)
+        assert cx - base[0] == pytest.approx(dx, abs=0.01)
+        assert cy - base[1] == pytest.approx(dy, abs=0.01)
+        # and much better than asked: a regression guard on the renderer's smoothness
+        assert abs(cx - base[0] - dx) < 1e-3 and abs(cy - base[1] - dy) < 1e-3
+
+
+def test_sharp_rendering_is_aliased():
+    # The sharp mode point-samples a hard disc: its centroid locks toward whole pixels, which
+    # is the point of the mode (a peak-locking test case for PIV).
+    errs = []
+    for k in range(11):
+        img = render_grains([20.0 + k / 10], [20.0], [4.5], shape=(41, 41), sharp=True)
+        errs.append(
+            _centroid(img)[0]
+            - _centroid(render_grains([20.0], [20.0], [4.5], shape=(41, 41), sharp=True))[0]
+            - k / 10
+        )
+    assert max(abs(e) for e in errs) > 0.02
+
+
+def test_engines_give_the_same_image(rng):
+    n = 60
+    x = rng.uniform(-5, 70, n)
+    y = rng.uniform(-5, 50, n)
+    a = rng.uniform(2, 6, n)
+    alb = rng.uniform(0.8, 1.2, n)
+    for sharp in (False, True):
+        imgs = [
+            render_grains(x, y, a, albedo=alb, shape=(48, 64), sharp=sharp, engine=e)
+            for e in ENGINES
+        ]
+        np.testing.assert_allclose(imgs[0], imgs[1], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_frames_reproducible_and_seeded(engine):
+    kw = dict(n_frames=3, scene=SMALL, camera=SMALL_CAM, engine=engine)
+    a = list(render_frames(seed=3, **kw))
+    b = list(render_frames(seed=3, **kw))
+    c = list(render_frames(seed=4, **kw))
+    assert len(a) == 3 and a[0].shape == (96, 96) and a[0].dtype == np.uint8
+    for fa, fb in zip(a, b, strict=True):
+        np.testing.assert_array_equal(fa, fb)
+    assert not np.array_equal(a[0], c[0])
+
+
+def test_engines_agree_on_whole_frames():
+    kw = dict(n_frames=2, scene=SMALL, camera=SMALL_CAM, seed=1, look=Look.clean())
+    for fa, fb in zip(
+        render_frames(engine="numba", **kw), render_frames(engine="numpy", **kw), strict=True
+    ):
+        assert np.abs(fa.astype(int) - fb.astype(int)).max() <= 1  # rounding ties only
+
+
+@pytest.mark.parametrize("sense", ["ccw", "cw"])
+def test_rotation_sense_and_axis_on_screen(sense):
+    # Solid-body rotation about an off-centre axis, 0.3 rad between the two frames. OpenCV's
+    # rotation matrix turns counter-clockwise on screen for a positive angle about `center`.
+    profile = TabulatedProfile((0.0, 100.0), (1.0, 1.0))
+    scene = Scene(cell_radius_mm=20.0, split_radius_mm=15.0, fill_height_mm=5.0, omega_drive=0.3)
+    cam = Camera(size_px=(120, 100), center_px=(57.3, 48.6), fps=1.0, rotation_sense=sense)
+    f0, f1 = render_frames(profile, n_frames=2, scene=scene, camera=cam, look=Look.clean(), seed=0)
+    yy, xx = np.indices(f0.shape)
+    grains = np.hypot(xx - 57.3, yy - 48.6) < 20.0 / cam.scale(scene) - 3  # not the still wall
+    scores = {}
+    for s, deg in (("ccw", 0.3 * 180 / math.pi), ("cw", -0.3 * 180 / math.pi)):
+        m = cv2.getRotationMatrix2D((57.3, 48.6), deg, 1.0)
+        rot = cv2.warpAffine(f0.astype(np.float32), m, (120, 100), flags=cv2.INTER_LINEAR)
+        scores[s] = np.corrcoef(rot[grains], f1[grains].astype(np.float32))[0, 1]
+    # the highlights stay towards the lamp, so a rotated frame is not a perfect match
+    assert scores[sense] > 0.8 > 0.3 > scores["cw" if sense == "ccw" else "ccw"]
+
+
+def test_synthesize_writes_the_folder(tmp_path):
+    out = synthesize(
+        tmp_path / "run", n_frames=4, scene=SMALL, camera=Camera(size_px=(80, 64)), seed=2
+    )
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["experiment.toml"] + [f"frame_{n:06d}.png" for n in range(4)] + ["truth.nc"]
+    exp = read_experiment(out)
+    assert exp.fps == 30.0 and exp.omega_drive == 0.13
+    assert exp.cell_radius_mm == 20.0 and exp.fill_height_mm == 5.0
+    assert exp.center_px == (39.5, 31.5)
+    assert exp.mm_per_px == pytest.approx(1.1 * 20 / 32)
+    img = cv2.imread(str(out / "frame_000000.png"), cv2.IMREAD_UNCHANGED)
+    assert img.shape == (64, 80) and img.dtype == np.uint8
+    with xr.open_dataset(out / "truth.nc") as ds:
+        check_labelled(ds)
+        assert float(ds.center_px_x) == 39.5 and float(ds.center_px_y) == 31.5
+        assert float(ds.R_s_mm) == 60.0 and float(ds.delta_mm) == 10.0
+        assert ds.attrs["seed"] == 2 and ds.attrs["fps"] == 30.0
+        assert ds.attrs["rotation_sense_on_screen"] == "ccw"
+        np.testing.assert_allclose(ds.omega, ds.omega_norm * 0.13)
+
+
+def test_wall_is_where_grains_end():
+    # Mean grey in thin rings: the bright stationary rim starts at R (20 mm), not before.
+    cam = Camera(size_px=(200, 200), mm_per_px=0.25)
+    (f,) = render_frames(n_frames=1, scene=SMALL, camera=cam, look=Look.clean(), seed=0)
+    yy, xx = np.indices(f.shape)
+    r = np.hypot(xx - 99.5, yy - 99.5) * 0.25
+    inside = f[(r > 17) & (r < 19.5)].mean()
+    rim = f[(r > 20.5) & (r < 23)].mean()
+    outside = f[r > 27].mean()
+    assert rim > 1.5 * inside and rim > 5 * outside
+
+
+def test_no_calibration_and_formats(tmp_path):
+    out = synthesize(
+        tmp_path / "t",
+        n_frames=2,
+        scene=SMALL,
+        camera=Camera(size_px=(64, 64), bit_depth=16),
+        image_format="tiff",
+        calibration=False,
+    )
+    exp = read_experiment(out)
+    assert exp.center_px is None and exp.mm_per_px is None
+    img = cv2.imread(str(out / "frame_000001.tiff"), cv2.IMREAD_UNCHANGED)
+    assert img.dtype == np.uint16 and img.ndim == 2 and img.max() > 255
+    out = synthesize(tmp_path / "j", n_frames=1, scene=SMALL, camera=SMALL_CAM, image_format="jpg")
+    img = cv2.imread(str(out / "frame_000000.jpg"), cv2.IMREAD_UNCHANGED)
+    assert img.ndim == 3 and img.shape[2] == 3
+
+
+def test_glare_is_stationary():
+    kw = dict(n_frames=3, scene=SMALL, camera=SMALL_CAM, seed=5)
+    plain = list(render_frames(look=Look.clean(), **kw))
+    glare = list(render_frames(look=Look.clean(glare=0.3), **kw))
+    diffs = [g.astype(int) - p.astype(int) for g, p in zip(glare, plain, strict=True)]
+    assert diffs[0].max() > 20
+    assert np.abs(diffs[2] - diffs[0]).max() <= 1
+
+
+def test_erf_truth_numbers():
+    p = ErfProfile(R_s_mm=60.0, delta_mm=10.0, amplitude=0.5)
+    assert omega0_norm(p) == pytest.approx(0.5, abs=1e-12)
+    # near the axis: an erf centred at 2 mm; check against a direct numerical integral
+    q = ErfProfile(R_s_mm=2.0, delta_mm=3.0)
+    r = np.linspace(0, 5, 200001)
+    ref = np.trapezoid(q.omega_norm(r) * r, r) / 12.5
+    assert omega0_norm(q) == pytest.approx(ref, abs=1e-8)
+    ds = truth_dataset(q, scene=SMALL, camera=SMALL_CAM)
+    assert float(ds.omega0_norm) == pytest.approx(ref, abs=1e-8)
+    assert float(ds.omega0) == pytest.approx(ref * 0.13, abs=1e-9)
+
+
+def test_tabulated_shape_convention_matches_erf():
+    erf = ErfProfile(R_s_mm=55.0, delta_mm=8.0)
+    r = np.linspace(0, 100, 201)
+    tab = TabulatedProfile(tuple(r), tuple(erf.omega_norm(r)))
+    fine = np.linspace(0, 100, 20001)
+    r_s, delta = profile_shape(tab, fine)
+    assert r_s == pytest.approx(55.0, abs=0.05)  # PCHIP on a 0.5 mm table
+    assert delta == pytest.approx(8.0, rel=2e-3)
+    np.testing.assert_allclose(tab.omega_norm(fine), erf.omega_norm(fine), atol=2e-4)
+
+
+def test_profile_from_model_nc_and_text(tmp_path):
+    r = np.linspace(0, 100, 101)
+    w = ErfProfile(R_s_mm=40.0, delta_mm=6.0).omega_norm(r)
+    xr.Dataset(
+        {"omega_norm": ("r", w, {"units": "1", "long_name": "x"})},
+        coords={"r": ("r", r, {"units": "mm", "long_name": "r"})},
+    ).to_netcdf(tmp_path / "model.nc")
+    tab = TabulatedProfile.from_file(tmp_path / "model.nc")
+    assert tab.omega_norm(np.array([40.0]))[0] == pytest.approx(0.5, abs=1e-3)
+    text = "# r_mm omega_norm\nr_mm,omega_norm\n" + "\n".join(
+        f"{a},{b}" for a, b in zip(r, w, strict=True)
+    )
+    (tmp_path / "p.csv").write_text(text)
+    assert TabulatedProfile.from_file(tmp_path / "p.csv") == tab.__class__(
+        tab.r_mm, tab.omega_norm_values, source=str(tmp_path / "p.csv")
+    )
+
+
+def test_rearrangement_only_where_sheared():
+    from shearzone.data_synthetic._synth import _Scene
+
+    scene = Scene(cell_radius_mm=20.0, split_radius_mm=15.0, fill_height_mm=5.0, rearrangement=20.0)
+    st = _Scene(ErfProfile(R_s_mm=12.0, delta_mm=2.0), scene, SMALL_CAM, Look(), 0, "numpy")
+    traj = list(st.trajectories(30, np.random.default_rng(0)))
+    phi, r = traj[-1]
+    exact = st.packing.phi0 + st.omega_grain * 29 / 30
+    moved = np.abs(phi - exact) > 1e-9
+    zone = np.abs(st.packing.r_mm - 12.0) < 2.0
+    calm = st.packing.r_mm < 4.0
+    assert moved[zone].mean() > 0.3
+    assert not moved[calm].any()
+    assert np.all(r <= 20.0 - st.packing.radius_mm + 1e-12)
+
+
+# ---------------------------------------------------------------- bad input
+@pytest.mark.parametrize(
+    "make, match",
+    [
+        (lambda: Scene(cell_radius_mm=-1.0), "cell_radius_mm"),
+        (lambda: Scene(fill_height_mm=100.0), "fill_height_mm .* smaller than"),
+        (lambda: Scene(split_radius_mm=120.0), "split_radius_mm .* smaller than"),
+        (lambda: ErfProfile(delta_mm=0.0), "delta_mm .* > 0"),
+        (lambda: ErfProfile(amplitude=1.5), r"amplitude .* \[0, 1\]"),
+        (lambda: ErfProfile(R_s_mm=float("nan")), "R_s_mm"),
+        (lambda: Camera(size_px=(0, 10)), "size_px"),
+        (lambda: Camera(rotation_sense="up"), "rotation_sense"),  # type: ignore[arg-type]
+        (lambda: Look(blur_px=0.1), "blur_px"),
+        (lambda: TabulatedProfile((0.0, 0.0), (1.0, 1.0)), "strictly increasing"),
+    ],
+)
+def test_bad_parameters(make, match):
+    with pytest.raises(InputError, match=match):
+        make()
+
+
+def test_bad_synthesize_leaves_nothing(tmp_path):
+    with pytest.raises(InputError, match="image_format"):
+        synthesize(tmp_path / "x", n_frames=1, scene=SMALL, camera=SMALL_CAM, image_format="gif")
+    with pytest.raises(InputError, match="n_frames"):
+        synthesize(tmp_path / "x", n_frames=0, scene=SMALL, camera=SMALL_CAM)
+    with pytest.raises(InputError, match="JPEG"):
+        synthesize(
+            tmp_path / "x",
+            n_frames=1,
+            scene=SMALL,
+            camera=Camera(size_px=(64, 64), bit_depth=16),
+            image_format="jpg",
+        )
+    assert list(tmp_path.iterdir()) == []
+    (tmp_path / "full").mkdir()
+    (tmp_path / "full" / "keep").write_text("x")
+    with pytest.raises(OutputExistsError, match="--force"):
+        synthesize(tmp_path / "full", n_frames=1, scene=SMALL, camera=SMALL_CAM)
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["full", "keep"]
+
+
+def test_unreadable_profile_file(tmp_path):
+    (tmp_path / "bad.nc").write_text("not netcdf")
+    with pytest.raises(InputError, match=r"bad\.nc: cannot read"):
+        TabulatedProfile.from_file(tmp_path / "bad.nc")
+    with pytest.raises(InputError, match="does not exist"):
+        TabulatedProfile.from_file(tmp_path / "missing.txt")
+    (tmp_path / "t.txt").write_text("1 2 3\n")
+    with pytest.raises(InputError, match="2 columns"):
+        TabulatedProfile.from_file(tmp_path / "t.txt")
+
+
+# ---------------------------------------------------------------- command line
+SMALL_ARGS = [
+    "--cell-radius-mm",
+    "20",
+    "--split-radius-mm",
+    "15",
+    "--fill-height-mm",
+    "5",
+    "--size",
+    "64",
+    "48",
+]
+
+
+def test_cli_writes_a_readable_folder(tmp_path, capsys):
+    out = tmp_path / "cli"
+    status = main(
+        [
+            "synth",
+            str(out),
+            "--frames",
+            "3",
+            "--seed",
+            "7",
+            "--rotation-sense",
+            "cw",
+            "--center-px",
+            "30.5",
+            "22.25",
+            *SMALL_ARGS,
+        ]
+    )
+    assert status == 0
+    assert len(list(out.glob("frame_*.png"))) == 3
+    assert read_experiment(out).center_px == (30.5, 22.25)
+    with xr.open_dataset(out / "truth.nc") as ds:
+        assert ds.attrs["rotation_sense_on_screen"] == "cw" and ds.attrs["seed"] == 7
+        assert float(ds.center_px_y) == 22.25
+
+
+@pytest.mark.parametrize(
+    "extra, word",
+    [
+        (["--cell-radius-mm", "-3"], "cell_radius_mm"),
+        (["--delta-mm", "0"], "delta_mm"),
+        (["--amplitude", "2"], "amplitude"),
+        (["--fill-height-mm", "30"], "fill_height_mm"),
+        (["--profile-file", "nope.nc"], "nope.nc"),
+        (["--frames", "0"], "frames"),
+    ],
+)
+def test_cli_bad_input_exit_2_one_line(tmp_path, capsys, extra, word):
+    status = main(["synth", str(tmp_path / "o"), *SMALL_ARGS, *extra])
+    err = capsys.readouterr().err
+    assert status == 2
+    assert err.count("\n") == 1 and word in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_cli_existing_folder_needs_force(tmp_path, capsys):
+    (tmp_path / "o").mkdir()
+    (tmp_path / "o" / "f").write_text("x")
+    assert main(["synth", str(tmp_path / "o"), *SMALL_ARGS, "--frames", "1"]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert main(["synth", str(tmp_path / "o"), *SMALL_ARGS, "--frames", "1", "--force"]) == 0
+    assert not (tmp_path / "o" / "f").exists()
