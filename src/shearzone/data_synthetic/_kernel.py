@@ -1,4 +1,4 @@
-"""The numba engine: the arithmetic of ``_render._splat_numpy``, one grain at a time.
+"""The numba engine: the arithmetic of ``_render._splat_numpy`` and ``_render._finish_numpy``.
 
 Imported only when the numba engine is used, so numba stays optional at run time.
 """
@@ -9,8 +9,6 @@ import math
 
 import numba
 import numpy as np
-
-EXP_CUT = 30.0  # exp(-30) ~ 1e-13: skipped
 
 
 @numba.njit(cache=True, nogil=True)
@@ -23,6 +21,7 @@ def splat_numba(
     a: np.ndarray,
     alb: np.ndarray,
     half: np.ndarray,
+    reach: np.ndarray,
     spec_w2: np.ndarray,
     caus_w2: np.ndarray,
     spec_amp: np.ndarray,
@@ -37,9 +36,16 @@ def splat_numba(
     ambient: float,
     diffuse: float,
     caustic_offset: float,
-    reach: np.ndarray,
+    edge_table: np.ndarray,
+    zmax: float,
 ) -> None:  # pragma: no cover - compiled
     h, w = cover.shape
+    if x.size == 0:
+        return
+    k_max = 2 * half.max() + 1
+    gs_c = np.empty(k_max)
+    gc_c = np.empty(k_max)
+    scale = (edge_table.size - 1) / (2.0 * zmax)
     for g in range(x.size):
         x0 = x[g]
         y0 = y[g]
@@ -51,6 +57,8 @@ def splat_numba(
         r1 = min(cy + hs, h - 1)
         c0 = max(cx - hs, 0)
         c1 = min(cx + hs, w - 1)
+        if r0 > r1 or c0 > c1:
+            continue
         inva = 1.0 / ai
         shx = hx * ai
         shy = hy * ai
@@ -62,30 +70,85 @@ def splat_numba(
         ca = caus_amp[g]
         al = alb[g]
         rc2 = reach[g] * reach[g]
+        # the highlight Gaussians are separable: column factors once per grain
+        for col in range(c0, c1 + 1):
+            dx = col - x0
+            ex = dx - shx
+            gs_c[col - c0] = math.exp(-ex * ex * sw)
+            ex = dx - chx
+            gc_c[col - c0] = math.exp(-ex * ex * cw)
         for row in range(r0, r1 + 1):
             dy = row - y0
-            for col in range(c0, c1 + 1):
+            dy2 = dy * dy
+            if dy2 > rc2:
+                continue
+            span = math.sqrt(rc2 - dy2)
+            ca0 = max(c0, math.ceil(x0 - span) - 1)
+            ca1 = min(c1, math.floor(x0 + span) + 1)
+            ey = dy - shy
+            gs_r = sa * math.exp(-ey * ey * sw)
+            ey = dy - chy
+            gc_r = ca * math.exp(-ey * ey * cw)
+            v = dy * inva
+            for col in range(ca0, ca1 + 1):
                 dx = col - x0
-                d2 = dx * dx + dy * dy
+                d2 = dx * dx + dy2
                 if d2 > rc2:
                     continue
                 d = math.sqrt(d2)
                 if sharp:
                     m = 1.0 if d < ai else 0.0
                 else:
-                    m = 0.5 * math.erfc((d - ai) * inv)
+                    z = (d - ai) * inv
+                    if z <= -zmax:
+                        m = 1.0
+                    elif z >= zmax:
+                        m = 0.0
+                    else:
+                        t = (z + zmax) * scale
+                        i = int(t)
+                        m = edge_table[i] + (t - i) * (edge_table[i + 1] - edge_table[i])
                 u = dx * inva
-                v = dy * inva
                 shade = ambient + diffuse * (lx * u + ly * v + lz * (1.0 - u * u - v * v))
-                ex = dx - shx
-                ey = dy - shy
-                q = (ex * ex + ey * ey) * sw
-                sp = sa * math.exp(-q) if q < EXP_CUT else 0.0
-                ex = dx - chx
-                ey = dy - chy
-                q = (ex * ex + ey * ey) * cw
-                if q < EXP_CUT:
-                    sp += ca * math.exp(-q)
+                k = col - c0
                 cover[row, col] += m
                 body[row, col] += m * al * shade
-                spec[row, col] += sp
+                spec[row, col] += gs_r * gs_c[k] + gc_r * gc_c[k]
+
+
+@numba.njit(cache=True, nogil=True)
+def finish_numba(
+    out: np.ndarray,
+    cover: np.ndarray,
+    body: np.ndarray,
+    spec: np.ndarray,
+    background: np.ndarray,
+    lamp: np.ndarray,
+    glare: np.ndarray,
+    gain: float,
+    contrast: float,
+    pivot: float,
+    read2: float,
+    shot: float,
+    noise: np.ndarray,
+    top: float,
+) -> None:  # pragma: no cover - compiled
+    h, w = cover.shape
+    use_noise = noise.shape[0] == h
+    use_glare = glare.shape[0] == h
+    for i in range(h):
+        for j in range(w):
+            c = cover[i, j]
+            k = min(c, 1.0)
+            val = background[i, j] * (1.0 - k) + spec[i, j]
+            if c > 0:
+                val += body[i, j] * (k / c)
+            val = pivot + contrast * (val - pivot)
+            val = val * (lamp[i, j] * gain)
+            if use_glare:
+                val += glare[i, j]
+            if use_noise:
+                val += math.sqrt(read2 + shot * max(val, 0.0)) * noise[i, j]
+            q = val * top + 0.5
+            q = min(max(q, 0.0), top)
+            out[i, j] = int(q)

@@ -19,8 +19,9 @@ B and highlight S, which makes the result independent of the order of the grains
 between the engines; overlaps (small after packing) are blended:
 ``I = bg (1 - min(C,1)) + B min(C,1)/C + S``.
 
-Two engines: ``"numba"`` (a compiled loop splatting each grain within its bounding box) and
-``"numpy"`` (the same arithmetic, vectorised over chunks of grains with ``np.bincount``).
+Two engines: ``"numba"`` (a compiled loop splatting each grain within its bounding circle, the
+grains sorted by position so that memory is touched in order) and ``"numpy"`` (the same arithmetic,
+vectorised over chunks of grains with ``np.bincount``).
 """
 
 from __future__ import annotations
@@ -48,7 +49,11 @@ CAUSTIC_PEAK = 0.10
 CAUSTIC_WIDTH = 0.30
 CAUSTIC_OFFSET = -0.45  # along the half vector, in units of the radius (opposite the lamp)
 EDGE_REACH = 4.0  # pixels farther than a + EDGE_REACH * sigma from the centre are skipped
-EXP_CUT = 30.0  # Gaussian terms below exp(-30) are skipped (same rule in both engines)
+# The blurred edge erfc(z)/2 is tabulated and linearly interpolated (both engines): the
+# interpolation error is below (h^2/8) max|f''| = 2e-6 for h = 1/256.
+EDGE_ZMAX = 6.0
+EDGE_Z = np.linspace(-EDGE_ZMAX, EDGE_ZMAX, int(2 * EDGE_ZMAX * 256) + 1)
+EDGE_TABLE = 0.5 * special.erfc(EDGE_Z)
 
 
 def resolve_engine(engine: str) -> str:
@@ -67,7 +72,7 @@ def resolve_engine(engine: str) -> str:
 
 
 def _grain_constants(radius_px: np.ndarray, sigma: float, sharp: bool) -> tuple[np.ndarray, ...]:
-    """Per-grain half box size (px) and highlight widths^2 (px^2)."""
+    """Per-grain half box (px), reach (px), highlight widths^2 (px^2) and amplitudes."""
     a = np.asarray(radius_px, dtype=np.float64)
     reach = a + (0.0 if sharp else EDGE_REACH * sigma)
     half = np.ceil(reach).astype(np.int64) + 1
@@ -77,7 +82,7 @@ def _grain_constants(radius_px: np.ndarray, sigma: float, sharp: bool) -> tuple[
     # keep the integrated highlight constant when the blur widens it
     spec_amp = SPEC_PEAK * (SPEC_WIDTH * a) ** 2 / spec_w2
     caus_amp = CAUSTIC_PEAK * (CAUSTIC_WIDTH * a) ** 2 / caus_w2
-    return half, spec_w2, caus_w2, spec_amp, caus_amp, reach
+    return half, reach, spec_w2, caus_w2, spec_amp, caus_amp
 
 
 def splat(
@@ -109,12 +114,15 @@ def splat(
         Hard-edged, point-sampled grains.
     engine : {"auto", "numba", "numpy"}
     """
-    x = np.ascontiguousarray(x_px, dtype=np.float64)
-    y = np.ascontiguousarray(y_px, dtype=np.float64)
-    a = np.ascontiguousarray(radius_px, dtype=np.float64)
-    alb = np.ascontiguousarray(albedo, dtype=np.float64)
-    half, spec_w2, caus_w2, spec_amp, caus_amp, reach = _grain_constants(a, sigma, sharp)
-    args = (x, y, a, alb, half, spec_w2, caus_w2, spec_amp, caus_amp)
+    x = np.asarray(x_px, dtype=np.float64).ravel()
+    y = np.asarray(y_px, dtype=np.float64).ravel()
+    a = np.asarray(radius_px, dtype=np.float64).ravel()
+    alb = np.asarray(albedo, dtype=np.float64).ravel()
+    # visit grains in raster order (bands of 8 rows): the sums do not depend on the order, but
+    # memory is touched in sequence, which makes the compiled loop several times faster
+    order = np.lexsort((x, np.floor(y / 8.0)))
+    x, y, a, alb = (np.ascontiguousarray(v[order]) for v in (x, y, a, alb))
+    consts = _grain_constants(a, sigma, sharp)
     h, w = shape
     if resolve_engine(engine) == "numba":
         from ._kernel import splat_numba
@@ -122,13 +130,24 @@ def splat(
         cover = np.zeros((h, w))
         body = np.zeros((h, w))
         spec = np.zeros((h, w))
-        const = _shading_constants(sigma, sharp)
-        splat_numba(cover, body, spec, *args, *const, reach)
+        splat_numba(
+            cover,
+            body,
+            spec,
+            x,
+            y,
+            a,
+            alb,
+            *consts,
+            *_shading_constants(sigma, sharp),
+            EDGE_TABLE,
+            EDGE_ZMAX,
+        )
         return cover, body, spec
-    return _splat_numpy(*args, reach, shape=shape, sigma=sigma, sharp=sharp)
+    return _splat_numpy(x, y, a, alb, *consts, shape=shape, sigma=sigma, sharp=sharp)
 
 
-def _shading_constants(sigma: float, sharp: bool) -> tuple[float, ...]:
+def _shading_constants(sigma: float, sharp: bool) -> tuple[float | bool, ...]:
     inv = 0.0 if sharp else 1.0 / (math.sqrt(2.0) * sigma)
     return (
         float(inv),
@@ -150,11 +169,11 @@ def _splat_numpy(
     a: np.ndarray,
     alb: np.ndarray,
     half: np.ndarray,
+    reach: np.ndarray,
     spec_w2: np.ndarray,
     caus_w2: np.ndarray,
     spec_amp: np.ndarray,
     caus_amp: np.ndarray,
-    reach: np.ndarray,
     *,
     shape: tuple[int, int],
     sigma: float,
@@ -170,39 +189,43 @@ def _splat_numpy(
     hmax = int(half.max())
     off = np.arange(-hmax, hmax + 1)
     inv = 0.0 if sharp else 1.0 / (math.sqrt(2.0) * sigma)
-    lx, ly, lz = LAMP
-    hx, hy = HALF[0], HALF[1]
+    lx, ly, lz = (float(v) for v in LAMP)
+    hx, hy = float(HALF[0]), float(HALF[1])
     for s in range(0, x.size, chunk):
         sl = slice(s, s + chunk)
         cx = np.floor(x[sl] + 0.5).astype(np.int64)
         cy = np.floor(y[sl] + 0.5).astype(np.int64)
         cols = cx[:, None] + off[None, :]  # (n, K)
         rows = cy[:, None] + off[None, :]
-        dx = (cols - x[sl, None])[:, None, :]  # (n, 1, K)
-        dy = (rows - y[sl, None])[:, :, None]  # (n, K, 1)
+        dxc = cols - x[sl, None]  # (n, K)
+        dyr = rows - y[sl, None]
         hs = half[sl, None]
         ok_c = (np.abs(off)[None, :] <= hs) & (cols >= 0) & (cols < w)
         ok_r = (np.abs(off)[None, :] <= hs) & (rows >= 0) & (rows < h)
+        dx = dxc[:, None, :]  # (n, 1, K)
+        dy = dyr[:, :, None]  # (n, K, 1)
         d2 = dx * dx + dy * dy
-        ok = ok_r[:, :, None] & ok_c[:, None, :] & (d2 <= reach[sl, None, None] ** 2)
+        rc = reach[sl, None, None]
+        ok = ok_r[:, :, None] & ok_c[:, None, :] & (d2 <= rc * rc)
         ai = a[sl, None, None]
         d = np.sqrt(d2)
         if sharp:
             m = (d < ai).astype(np.float64)
         else:
-            m = 0.5 * special.erfc((d - ai) * inv)
-        u = dx / ai
-        v = dy / ai
+            m = np.interp((d - ai) * inv, EDGE_Z, EDGE_TABLE)
+        inva = 1.0 / ai
+        u = dx * inva
+        v = dy * inva
         shade = AMBIENT + DIFFUSE * (lx * u + ly * v + lz * (1.0 - u * u - v * v))
         b = m * alb[sl, None, None] * shade
-        ex = dx - hx * ai
-        ey = dy - hy * ai
-        q = (ex * ex + ey * ey) * (1.0 / (2 * spec_w2[sl, None, None]))
-        sp = np.where(q < EXP_CUT, spec_amp[sl, None, None] * np.exp(-q), 0.0)
-        ex = dx - CAUSTIC_OFFSET * hx * ai
-        ey = dy - CAUSTIC_OFFSET * hy * ai
-        q = (ex * ex + ey * ey) * (1.0 / (2 * caus_w2[sl, None, None]))
-        sp += np.where(q < EXP_CUT, caus_amp[sl, None, None] * np.exp(-q), 0.0)
+        a2 = a[sl, None]
+        sw = 1.0 / (2.0 * spec_w2[sl, None])
+        cw = 1.0 / (2.0 * caus_w2[sl, None])
+        gs_c = np.exp(-((dxc - hx * a2) ** 2) * sw)
+        gc_c = np.exp(-((dxc - CAUSTIC_OFFSET * hx * a2) ** 2) * cw)
+        gs_r = spec_amp[sl, None] * np.exp(-((dyr - hy * a2) ** 2) * sw)
+        gc_r = caus_amp[sl, None] * np.exp(-((dyr - CAUSTIC_OFFSET * hy * a2) ** 2) * cw)
+        sp = gs_r[:, :, None] * gs_c[:, None, :] + gc_r[:, :, None] * gc_c[:, None, :]
         flat = (rows[:, :, None] * w + cols[:, None, :])[ok]
         cover += np.bincount(flat, weights=m[ok], minlength=h * w)
         body += np.bincount(flat, weights=b[ok], minlength=h * w)
@@ -215,8 +238,66 @@ def composite(
 ) -> np.ndarray:
     """Blend the accumulated grain images over `background` (see module docstring)."""
     k = np.minimum(cover, 1.0)
-    scale = np.divide(k, cover, out=np.zeros_like(cover), where=cover > 0)
-    return background * (1.0 - k) + body * scale + spec
+    val = background * (1.0 - k) + spec
+    val += body * np.divide(k, cover, out=np.zeros_like(cover), where=cover > 0)
+    return val
+
+
+def finish(
+    cover: np.ndarray,
+    body: np.ndarray,
+    spec: np.ndarray,
+    *,
+    background: np.ndarray,
+    lamp: np.ndarray,
+    glare: np.ndarray | None,
+    gain: float,
+    contrast: float,
+    pivot: float,
+    read_noise: float,
+    shot_noise: float,
+    noise: np.ndarray | None,
+    bit_depth: int,
+    engine: str,
+) -> np.ndarray:
+    """Composite, apply contrast, lamp field, flicker gain, glare and noise; quantise.
+
+    ``I = ((pivot + contrast (composite - pivot)) lamp gain + glare``, then
+    ``+ sqrt(read^2 + shot max(I, 0)) * noise``, then ``floor(I (2^b - 1) + 0.5)`` clipped.
+    """
+    top = float(2**bit_depth - 1)
+    dtype = np.uint8 if bit_depth == 8 else np.uint16
+    if resolve_engine(engine) == "numba":
+        from ._kernel import finish_numba
+
+        out = np.empty(cover.shape, dtype=dtype)
+        empty = np.zeros((0, 0))
+        finish_numba(
+            out,
+            cover,
+            body,
+            spec,
+            background,
+            lamp,
+            empty if glare is None else glare,
+            float(gain),
+            float(contrast),
+            float(pivot),
+            float(read_noise) ** 2,
+            float(shot_noise),
+            empty.astype(np.float32) if noise is None else noise,
+            top,
+        )
+        return out
+    val = composite(cover, body, spec, background)
+    val = pivot + contrast * (val - pivot)
+    val = val * (lamp * gain)
+    if glare is not None:
+        val += glare
+    if noise is not None:
+        val += np.sqrt(read_noise**2 + shot_noise * np.maximum(val, 0.0)) * noise
+    q = np.clip(val * top + 0.5, 0.0, top)
+    return q.astype(dtype)
 
 
 def render_grains(
@@ -245,7 +326,7 @@ def render_grains(
     albedo : array_like, optional
         Relative brightness of each grain (1); default 1.
     blur_px : float
-        Gaussian optical blur (px).
+        Gaussian optical blur (px), >= 0.3.
     sharp : bool
         Hard-edged, point-sampled (aliased) grains instead.
     background : float
@@ -259,11 +340,16 @@ def render_grains(
     """
     x = np.atleast_1d(np.asarray(x_px, dtype=float))
     y = np.atleast_1d(np.asarray(y_px, dtype=float))
+    if x.shape != y.shape:
+        raise InputError(f"x_px and y_px differ in shape: {x.shape} and {y.shape}")
     a = np.broadcast_to(np.asarray(radius_px, dtype=float), x.shape)
-    if np.any(a <= 0):
+    if np.any(~(a > 0)):
         raise InputError("radius_px must be > 0")
+    if not sharp and not blur_px >= 0.3:
+        raise InputError(f"blur_px must be >= 0.3 px (or sharp=True), got {blur_px}")
     alb = np.ones_like(x) if albedo is None else np.broadcast_to(np.asarray(albedo, float), x.shape)
+    h, w = (int(v) for v in shape)
     cover, body, spec = splat(
-        x, y, a, alb, shape=tuple(shape), sigma=float(blur_px), sharp=sharp, engine=engine
+        x, y, a, alb, shape=(h, w), sigma=float(blur_px), sharp=sharp, engine=engine
     )
-    return composite(cover, body, spec, np.full(tuple(shape), float(background)))
+    return composite(cover, body, spec, np.full((h, w), float(background)))

@@ -22,7 +22,7 @@ from shearzone.experiment import Experiment, write_experiment
 from ._packing import Packing, pack_grains
 from ._params import Camera, Look, Scene
 from ._profiles import ErfProfile, Profile, TabulatedProfile, omega0_norm, profile_shape
-from ._render import Engine, composite, resolve_engine, splat
+from ._render import Engine, finish, resolve_engine, splat
 
 ImageFormat = Literal["png", "tif", "tiff", "jpg", "jpeg"]
 FORMATS = ("png", "tif", "tiff", "jpg", "jpeg")
@@ -169,18 +169,25 @@ class _Scene:
             sharp=look.sharp,
             engine=self.engine,
         )
-        img = composite(cover, body, spec, self.background)
-        if look.contrast != 1.0:
-            img = CONTRAST_PIVOT + look.contrast * (img - CONTRAST_PIVOT)
         gain = 1.0 + look.flicker * rng.standard_normal() if look.flicker > 0 else 1.0
-        img *= self.lamp * gain
-        img += self.glare
-        if look.read_noise > 0 or look.shot_noise > 0:
-            var = look.read_noise**2 + look.shot_noise * np.maximum(img, 0.0)
-            img += np.sqrt(var) * rng.standard_normal(self.shape, dtype=np.float32)
-        top = 2**self.camera.bit_depth - 1
-        out = np.clip(img * top + 0.5, 0, top)
-        return out.astype(np.uint8 if self.camera.bit_depth == 8 else np.uint16)
+        noisy = look.read_noise > 0 or look.shot_noise > 0
+        noise = rng.standard_normal(self.shape, dtype=np.float32) if noisy else None
+        return finish(
+            cover,
+            body,
+            spec,
+            background=self.background,
+            lamp=self.lamp,
+            glare=self.glare if look.glare > 0 else None,
+            gain=gain,
+            contrast=look.contrast,
+            pivot=CONTRAST_PIVOT,
+            read_noise=look.read_noise,
+            shot_noise=look.shot_noise,
+            noise=noise,
+            bit_depth=self.camera.bit_depth,
+            engine=self.engine,
+        )
 
 
 def _erfc(z: np.ndarray) -> np.ndarray:
