@@ -181,11 +181,9 @@ def _splat_numpy(
     chunk: int = 1024,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     h, w = shape
-    cover = np.zeros(h * w)
-    body = np.zeros(h * w)
-    spec = np.zeros(h * w)
     if x.size == 0:
-        return cover.reshape(h, w), body.reshape(h, w), spec.reshape(h, w)
+        return np.zeros(shape), np.zeros(shape), np.zeros(shape)
+    parts = []
     hmax = int(half.max())
     off = np.arange(-hmax, hmax + 1)
     inv = 0.0 if sharp else 1.0 / (math.sqrt(2.0) * sigma)
@@ -202,22 +200,25 @@ def _splat_numpy(
         hs = half[sl, None]
         ok_c = (np.abs(off)[None, :] <= hs) & (cols >= 0) & (cols < w)
         ok_r = (np.abs(off)[None, :] <= hs) & (rows >= 0) & (rows < h)
-        dx = dxc[:, None, :]  # (n, 1, K)
-        dy = dyr[:, :, None]  # (n, K, 1)
-        d2 = dx * dx + dy * dy
+        d2 = dxc[:, None, :] ** 2 + dyr[:, :, None] ** 2  # (n, K, K)
         rc = reach[sl, None, None]
         ok = ok_r[:, :, None] & ok_c[:, None, :] & (d2 <= rc * rc)
-        ai = a[sl, None, None]
-        d = np.sqrt(d2)
+        g, ir, ic = np.nonzero(ok)  # grain (in chunk), row offset, column offset
+        gg = g + s
+        dx = dxc[g, ic]
+        dy = dyr[g, ir]
+        ai = a[gg]
+        d = np.sqrt(d2[g, ir, ic])
         if sharp:
             m = (d < ai).astype(np.float64)
         else:
-            m = np.interp((d - ai) * inv, EDGE_Z, EDGE_TABLE)
+            m = _edge((d - ai) * inv)
         inva = 1.0 / ai
         u = dx * inva
         v = dy * inva
         shade = AMBIENT + DIFFUSE * (lx * u + ly * v + lz * (1.0 - u * u - v * v))
-        b = m * alb[sl, None, None] * shade
+        b = m * alb[gg] * shade
+        # separable highlight Gaussians, as in the compiled kernel
         a2 = a[sl, None]
         sw = 1.0 / (2.0 * spec_w2[sl, None])
         cw = 1.0 / (2.0 * caus_w2[sl, None])
@@ -225,12 +226,25 @@ def _splat_numpy(
         gc_c = np.exp(-((dxc - CAUSTIC_OFFSET * hx * a2) ** 2) * cw)
         gs_r = spec_amp[sl, None] * np.exp(-((dyr - hy * a2) ** 2) * sw)
         gc_r = caus_amp[sl, None] * np.exp(-((dyr - CAUSTIC_OFFSET * hy * a2) ** 2) * cw)
-        sp = gs_r[:, :, None] * gs_c[:, None, :] + gc_r[:, :, None] * gc_c[:, None, :]
-        flat = (rows[:, :, None] * w + cols[:, None, :])[ok]
-        cover += np.bincount(flat, weights=m[ok], minlength=h * w)
-        body += np.bincount(flat, weights=b[ok], minlength=h * w)
-        spec += np.bincount(flat, weights=sp[ok], minlength=h * w)
+        sp = gs_r[g, ir] * gs_c[g, ic] + gc_r[g, ir] * gc_c[g, ic]
+        parts.append((rows[g, ir] * w + cols[g, ic], m, b, sp))
+    flat = np.concatenate([q[0] for q in parts])
+    cover, body, spec = (
+        np.bincount(flat, weights=np.concatenate([q[k] for q in parts]), minlength=h * w)
+        for k in (1, 2, 3)
+    )
     return cover.reshape(h, w), body.reshape(h, w), spec.reshape(h, w)
+
+
+def _edge(z: np.ndarray) -> np.ndarray:
+    """erfc(z)/2 from the table, with the compiled kernel's arithmetic."""
+    zc = np.clip(z, -EDGE_ZMAX, EDGE_ZMAX)
+    t = (zc + EDGE_ZMAX) * ((EDGE_TABLE.size - 1) / (2.0 * EDGE_ZMAX))
+    i = np.minimum(t.astype(np.int64), EDGE_TABLE.size - 2)
+    m = EDGE_TABLE[i] + (t - i) * (EDGE_TABLE[i + 1] - EDGE_TABLE[i])
+    m[z <= -EDGE_ZMAX] = 1.0
+    m[z >= EDGE_ZMAX] = 0.0
+    return m
 
 
 def composite(
