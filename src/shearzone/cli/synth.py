@@ -54,7 +54,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--pressure-ratio", type=float, default=0.0, help="P/P0 (recorded)")
     g.add_argument("--grain-diameter-mm", type=float, default=2.0, help="mean d (mm)")
     g.add_argument("--polydispersity", type=float, default=0.15, help="d spread (default 0.15)")
-    g.add_argument("--packing-fraction", type=float, default=0.85)
+    g.add_argument("--packing-fraction", type=float, default=0.80)
     g.add_argument("--omega-drive", type=float, default=0.13, help="Omega (rad/s)")
     g.add_argument("--wall-width-mm", type=float, default=6.0, help="visible rim width (mm)")
     g.add_argument(

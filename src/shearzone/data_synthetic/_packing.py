@@ -7,6 +7,7 @@ is amorphous (no lattice, so no spurious periodic correlation peaks) and covers 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -40,7 +41,37 @@ class Packing:
         return int(self.r_mm.size)
 
 
-def pack_grains(scene: Scene, *, rng: np.random.Generator, sweeps: int = 25) -> Packing:
+def _relax(
+    xy: np.ndarray, rad: np.ndarray, true_rad: np.ndarray, big_r: float, sweeps: int
+) -> None:
+    """Push overlapping discs (radii `rad`) apart in place; keep true discs inside r < R.
+
+    Neighbour pairs are found once (with a skin of half a mean radius) and reused for all sweeps.
+    """
+    n = xy.shape[0]
+    pairs = cKDTree(xy).query_pairs(2 * rad.max() + 0.5 * rad.mean(), output_type="ndarray")
+    limit = big_r - true_rad
+    for _ in range(sweeps):
+        if pairs.size:
+            i, j = pairs[:, 0], pairs[:, 1]
+            sep = xy[j] - xy[i]
+            dist = np.hypot(sep[:, 0], sep[:, 1])
+            overlap = rad[i] + rad[j] - dist
+            hit = overlap > 0
+            if not hit.any():
+                return
+            i, j, sep, dist, overlap = i[hit], j[hit], sep[hit], dist[hit], overlap[hit]
+            push = (0.5 * overlap / np.maximum(dist, 1e-9))[:, None] * sep
+            for k in (0, 1):
+                xy[:, k] += np.bincount(j, push[:, k], n) - np.bincount(i, push[:, k], n)
+        r = np.hypot(xy[:, 0], xy[:, 1])
+        out = r > limit
+        xy[out] *= (limit[out] / r[out])[:, None]
+
+
+def pack_grains(
+    scene: Scene, *, rng: np.random.Generator, sweeps: int = 30, grow_steps: int = 12
+) -> Packing:
     """Pack polydisperse discs into the disc r < R at ``scene.packing_fraction``.
 
     Parameters
@@ -50,7 +81,9 @@ def pack_grains(scene: Scene, *, rng: np.random.Generator, sweeps: int = 25) -> 
     rng : numpy.random.Generator
         The only source of randomness.
     sweeps : int
-        Overlap-relaxation sweeps.
+        Overlap-relaxation sweeps per growth step.
+    grow_steps : int
+        Steps in which the discs grow from a loose packing to their full size.
 
     Returns
     -------
@@ -66,29 +99,12 @@ def pack_grains(scene: Scene, *, rng: np.random.Generator, sweeps: int = 25) -> 
     rr = (big_r - radius) * np.sqrt(rng.uniform(0, 1, size=n))
     ang = rng.uniform(0, 2 * np.pi, size=n)
     xy = np.column_stack([rr * np.cos(ang), rr * np.sin(ang)])
-    reach = 2 * radius.max()
-    for _ in range(sweeps):
-        pairs = cKDTree(xy).query_pairs(reach, output_type="ndarray")
-        if pairs.size:
-            i, j = pairs[:, 0], pairs[:, 1]
-            sep = xy[j] - xy[i]
-            dist = np.hypot(sep[:, 0], sep[:, 1])
-            overlap = radius[i] + radius[j] - dist
-            hit = overlap > 0
-            if not hit.any():
-                break
-            i, j, sep, dist, overlap = i[hit], j[hit], sep[hit], dist[hit], overlap[hit]
-            unit = sep / np.maximum(dist, 1e-9)[:, None]
-            push = 0.5 * overlap[:, None] * unit * 0.9
-            shift = np.zeros_like(xy)
-            np.add.at(shift, i, -push)
-            np.add.at(shift, j, push)
-            xy += shift
-        # keep inside the wall
-        rad = np.hypot(xy[:, 0], xy[:, 1])
-        limit = big_r - radius
-        out = rad > limit
-        xy[out] *= (limit[out] / rad[out])[:, None]
+    # grow the discs from a loose start to full size, removing overlaps at every step, so that
+    # the packing stays homogeneous (no holes left where random clusters were pushed apart)
+    start = min(1.0, math.sqrt(0.5 / scene.packing_fraction))
+    for scale in np.linspace(start, 1.0, grow_steps):
+        _relax(xy, radius * scale, radius, big_r, sweeps)
+    _relax(xy, radius, radius, big_r, 2 * sweeps)
     r_mm = np.hypot(xy[:, 0], xy[:, 1])
     phi0 = np.arctan2(xy[:, 1], xy[:, 0])
     albedo = rng.uniform(0.8, 1.2, size=n)

@@ -60,7 +60,8 @@ class Scene:
     polydispersity : float
         Diameters are uniform in ``d * (1 +- polydispersity)`` (1), in [0, 0.5).
     packing_fraction : float
-        Area fraction of the top layer covered by grains before overlap relaxation (1), (0, 0.95].
+        Summed disc area over the cell area (1), in (0, 0.95]; above about 0.8 small overlaps
+        remain (seen from above, beads of a rough surface do overlap a little).
     omega_drive : float
         Omega, rate of the bottom disk (rad/s), > 0; the sense on screen is
         ``Camera.rotation_sense``.
@@ -77,7 +78,7 @@ class Scene:
     pressure_ratio: float = 0.0
     grain_diameter_mm: float = 2.0
     polydispersity: float = 0.15
-    packing_fraction: float = 0.85
+    packing_fraction: float = 0.80
     omega_drive: float = 0.13
     wall_width_mm: float = 6.0
     rearrangement: float = 0.0
