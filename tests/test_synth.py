@@ -366,3 +366,76 @@ def test_cli_existing_folder_needs_force(tmp_path, capsys):
     assert "--force" in capsys.readouterr().err
     assert main(["synth", str(tmp_path / "o"), *SMALL_ARGS, "--frames", "1", "--force"]) == 0
     assert not (tmp_path / "o" / "f").exists()
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_calibration_from_the_wall_matches_truth(engine):
+    # The bright rim closes a loop around the cell: filling it gives the disc r < R + wall;
+    # its centroid must be the recorded axis and its area the recorded scale. Off-centre axis,
+    # non-square frame. Tolerances: a binary disc of radius ~60 px has centroid jitter of a few
+    # 0.01 px and an area-radius error of ~0.1 px from pixelisation.
+    from scipy import ndimage
+
+    cam = Camera(size_px=(150, 130), mm_per_px=0.45, center_px=(71.3, 62.8))
+    (f,) = render_frames(n_frames=1, scene=SMALL, camera=cam, look=Look.clean(), engine=engine)
+    disc = ndimage.binary_fill_holes(f > 0.3 * 255)
+    lab, _ = ndimage.label(disc)
+    disc = lab == lab[63, 71]
+    cy, cx = ndimage.center_of_mass(disc)
+    truth = truth_dataset(scene=SMALL, camera=cam)
+    assert cx == pytest.approx(float(truth.center_px_x), abs=0.1)
+    assert cy == pytest.approx(float(truth.center_px_y), abs=0.1)
+    r_px = math.sqrt(disc.sum() / math.pi)
+    assert r_px * float(truth.mm_per_px) == pytest.approx(
+        20.0 + SMALL.wall_width_mm, abs=0.2 * 0.45
+    )
+
+
+def test_flicker_changes_the_mean_grey_frame_to_frame():
+    kw = dict(n_frames=6, scene=SMALL, camera=SMALL_CAM, seed=1)
+    steady = [f.mean() for f in render_frames(look=Look.clean(), **kw)]
+    flicker = [f.mean() for f in render_frames(look=Look.clean(flicker=0.05), **kw)]
+    assert np.std(flicker) > 5 * np.std(steady)
+
+
+def test_axis_outside_the_frame_renders_the_visible_part():
+    cam = Camera(size_px=(64, 48), mm_per_px=0.2, center_px=(-20.0, 24.0))
+    (f,) = render_frames(n_frames=1, scene=SMALL, camera=cam, look=Look.clean())
+    assert f.shape == (48, 64) and f[:, :10].mean() > f[:, -5:].mean()
+
+
+def test_cli_profile_file(tmp_path, capsys):
+    (tmp_path / "p.txt").write_text("0 0.5\n30 0.5\n")
+    assert (
+        main(
+            [
+                "synth",
+                str(tmp_path / "ok"),
+                *SMALL_ARGS,
+                "--frames",
+                "1",
+                "--profile-file",
+                str(tmp_path / "p.txt"),
+            ]
+        )
+        == 0
+    )
+    with xr.open_dataset(tmp_path / "ok" / "truth.nc") as ds:
+        assert float(ds.omega0_norm) == pytest.approx(0.5)
+        assert np.isnan(float(ds.R_s_mm))  # no shear: no zone
+    (tmp_path / "bad.txt").write_text("0 0.5\n0 x\n")
+    assert (
+        main(
+            [
+                "synth",
+                str(tmp_path / "no"),
+                *SMALL_ARGS,
+                "--profile-file",
+                str(tmp_path / "bad.txt"),
+            ]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.txt" in err
+    assert not (tmp_path / "no").exists()

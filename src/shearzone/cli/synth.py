@@ -96,17 +96,10 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Build the parameter sets from the options and call :func:`synthesize`."""
-    from shearzone.data_synthetic import (
-        Camera,
-        ErfProfile,
-        Look,
-        Scene,
-        TabulatedProfile,
-        synthesize,
-    )
+    from shearzone.data_synthetic import Camera, ErfProfile, Look, Scene, synthesize
 
     if args.profile_file:
-        profile = TabulatedProfile.from_file(args.profile_file)
+        profile = args.profile_file  # read by synthesize
     else:
         profile = ErfProfile(R_s_mm=args.R_s_mm, delta_mm=args.delta_mm, amplitude=args.amplitude)
     scene = Scene(

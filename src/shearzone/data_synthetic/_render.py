@@ -118,12 +118,17 @@ def splat(
     y = np.asarray(y_px, dtype=np.float64).ravel()
     a = np.asarray(radius_px, dtype=np.float64).ravel()
     alb = np.asarray(albedo, dtype=np.float64).ravel()
+    h, w = shape
+    # grains whose reach does not touch the frame are skipped
+    margin = a + (0.0 if sharp else EDGE_REACH * sigma) + 1.0
+    keep = (x > -margin) & (x < w - 1 + margin) & (y > -margin) & (y < h - 1 + margin)
+    if not keep.all():
+        x, y, a, alb = x[keep], y[keep], a[keep], alb[keep]
     # visit grains in raster order (bands of 8 rows): the sums do not depend on the order, but
     # memory is touched in sequence, which makes the compiled loop several times faster
     order = np.lexsort((x, np.floor(y / 8.0)))
     x, y, a, alb = (np.ascontiguousarray(v[order]) for v in (x, y, a, alb))
     consts = _grain_constants(a, sigma, sharp)
-    h, w = shape
     if resolve_engine(engine) == "numba":
         from ._kernel import splat_numba
 

@@ -38,6 +38,8 @@ CONTRAST_PIVOT = 0.25  # grey level kept fixed by Look.contrast
 def _check_profile(profile: object) -> Profile:
     if profile is None:
         return ErfProfile()
+    if isinstance(profile, str | os.PathLike):
+        return TabulatedProfile.from_file(profile)
     if not isinstance(profile, ErfProfile | TabulatedProfile):
         if not (hasattr(profile, "omega_norm") and hasattr(profile, "d_omega_norm_dr")):
             raise InputError(f"profile must be an ErfProfile or TabulatedProfile, got {profile!r}")
@@ -197,7 +199,7 @@ def _erfc(z: np.ndarray) -> np.ndarray:
 
 
 def render_frames(
-    profile: ErfProfile | TabulatedProfile | None = None,
+    profile: ErfProfile | TabulatedProfile | str | os.PathLike[str] | None = None,
     *,
     n_frames: int,
     scene: Scene | None = None,
@@ -210,8 +212,9 @@ def render_frames(
 
     Parameters
     ----------
-    profile : ErfProfile or TabulatedProfile, optional
-        omega(r)/Omega; default :class:`ErfProfile` ().
+    profile : ErfProfile, TabulatedProfile or path-like, optional
+        omega(r)/Omega; a path is read with :meth:`TabulatedProfile.from_file` (a ``model.nc``
+        or a text table); default :class:`ErfProfile` ().
     n_frames : int
         Number of frames; frame n is at time ``n / camera.fps`` (s).
     scene, camera, look : optional
@@ -246,7 +249,7 @@ def _frames(st: _Scene, n_frames: int) -> Iterator[np.ndarray]:
 
 
 def truth_dataset(
-    profile: ErfProfile | TabulatedProfile | None = None,
+    profile: ErfProfile | TabulatedProfile | str | os.PathLike[str] | None = None,
     *,
     scene: Scene | None = None,
     camera: Camera | None = None,
@@ -259,8 +262,9 @@ def truth_dataset(
 
     Parameters
     ----------
-    profile : ErfProfile or TabulatedProfile, optional
-        omega(r)/Omega; default :class:`ErfProfile` ().
+    profile : ErfProfile, TabulatedProfile or path-like, optional
+        omega(r)/Omega; a path is read with :meth:`TabulatedProfile.from_file` (a ``model.nc``
+        or a text table); default :class:`ErfProfile` ().
     scene, camera, look : optional
         Parameter sets; recorded as attributes.
     seed : int
@@ -358,7 +362,7 @@ def write_frame(path: Path, frame: np.ndarray, fmt: str) -> None:
 
 def synthesize(
     outdir: str | os.PathLike[str],
-    profile: ErfProfile | TabulatedProfile | None = None,
+    profile: ErfProfile | TabulatedProfile | str | os.PathLike[str] | None = None,
     *,
     n_frames: int = 60,
     scene: Scene | None = None,
@@ -379,8 +383,9 @@ def synthesize(
     ----------
     outdir : path-like
         The folder to create (absent or empty unless `force`).
-    profile : ErfProfile or TabulatedProfile, optional
-        omega(r)/Omega; default :class:`ErfProfile` ().
+    profile : ErfProfile, TabulatedProfile or path-like, optional
+        omega(r)/Omega; a path is read with :meth:`TabulatedProfile.from_file` (a ``model.nc``
+        or a text table); default :class:`ErfProfile` ().
     n_frames : int
         Number of frames ``frame_000000.<ext>``, ...; frame n is at ``n / fps`` (s).
     scene, camera, look : optional
@@ -421,6 +426,7 @@ def synthesize(
     look = look or Look()
     if fmt in ("jpg", "jpeg") and camera.bit_depth != 8:
         raise InputError("--bit-depth 16 cannot be written as JPEG; use png or tiff")
+    profile = _check_profile(profile)
     frames = render_frames(
         profile, n_frames=n_frames, scene=scene, camera=camera, look=look, seed=seed, engine=engine
     )
