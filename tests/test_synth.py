@@ -237,13 +237,17 @@ def test_rearrangement_only_where_sheared():
     scene = Scene(cell_radius_mm=20.0, split_radius_mm=15.0, fill_height_mm=5.0, rearrangement=20.0)
     st = _Scene(ErfProfile(R_s_mm=12.0, delta_mm=2.0), scene, SMALL_CAM, Look(), 0, "numpy")
     traj = list(st.trajectories(30, np.random.default_rng(0)))
-    phi, r = traj[-1]
+    phi, r, albedo = traj[-1]
     exact = st.packing.phi0 + st.omega_grain * 29 / 30
-    moved = np.abs(phi - exact) > 1e-9
+    moved = np.abs(phi - exact) > 1e-12
     zone = np.abs(st.packing.r_mm - 12.0) < 2.0
     calm = st.packing.r_mm < 4.0
     assert moved[zone].mean() > 0.3
-    assert not moved[calm].any()
+    assert not moved[calm].any() and np.array_equal(albedo[calm], st.packing.albedo[calm])
+    # offsets are bounded (redrawn, not accumulated) and grains stay inside the wall
+    d = scene.grain_diameter_mm
+    assert np.all(np.abs(r - st.packing.r_mm) <= 0.3 * d + 1e-12)
+    assert np.all(np.abs(phi - exact) * np.maximum(r, d) <= 0.6 * d + 1e-12)
     assert np.all(r <= 20.0 - st.packing.radius_mm + 1e-12)
 
 

@@ -11,6 +11,9 @@ What is modelled (and nothing more: there are no collision dynamics)
   fixed offsets towards/away from the lamp (they do not turn with the bead), a Gaussian optical
   blur built analytically into each bead's profile. Beads are evaluated at their exact float
   positions at pixel centres, so the renderer itself adds no peak locking.
+- Because beads only follow their circles (no collisions), gaps and overlaps open up in the
+  shear zone once the local strain ``r |d omega/dr| t`` reaches order one (a few seconds at
+  Omega = 0.13 rad/s). The texture still moves exactly with omega(r); only its look changes.
 - The stationary cell wall beyond R (a bright textured rim, then dark), from which PIV can find the
   axis and the scale: R is where the grains end.
 
@@ -26,7 +29,9 @@ The nuisances, and the measurement difficulty each stands for
 - ``Look.glare``: a stationary bright reflection of a top plate that does not move with the grains
   and pulls correlations toward zero displacement (a bias toward omega = 0).
 - ``Scene.rearrangement``: grains are re-placed with probability proportional to the local shear
-  strain ``|r d omega/dr| dt``, so the shear zone decorrelates at long lags, as real grains do.
+  strain ``|r d omega/dr| dt`` (a fresh bounded offset from the grain's turning site and a fresh
+  brightness), so the shear zone decorrelates at long lags, as real grains do, while the mean
+  motion stays exactly omega(r).
 - ``Camera.center_px``, ``Camera.size_px``: the axis away from the frame centre and non-square
   frames: calibration must find the axis, not assume it.
 - ``Camera.rotation_sense``: the surface turns clockwise on screen when the camera is mirrored.

@@ -125,38 +125,51 @@ class _Scene:
         return bg, lamp, glare
 
     # --- motion -------------------------------------------------------------------------------
-    def trajectories(self, n_frames: int, rng: np.random.Generator) -> Iterator[np.ndarray]:
-        """Yield polar angle (rad, drive sense) and radius (mm) of every grain, frame by frame."""
+    def trajectories(
+        self, n_frames: int, rng: np.random.Generator
+    ) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Yield polar angle (rad, drive sense), radius (mm) and albedo of every grain, per frame.
+
+        Each grain sits at a site that turns rigidly, ``phi0 + omega(r_site) t``. A
+        rearrangement (probability ``1 - exp(-rearrangement |r d omega/dr| dt)`` per frame)
+        puts another bead there: a fresh offset from the site (tangential rms 0.3 d, radial
+        0.15 d, bounded) and a fresh albedo. Offsets are redrawn, not accumulated, so the packing
+        keeps its density (no holes open up) and the mean motion is the site's, exactly.
+        """
         p = self.packing
         dt = 1.0 / self.camera.fps
         rate = self.scene.rearrangement
         if rate == 0:
             for n in range(n_frames):
-                yield p.phi0 + self.omega_grain * (n * dt), p.r_mm
+                yield p.phi0 + self.omega_grain * (n * dt), p.r_mm, p.albedo
             return
-        phi = p.phi0.copy()
-        r = p.r_mm.copy()
-        omega = self.omega_grain.copy()
         d = self.scene.grain_diameter_mm
         big_r = self.scene.cell_radius_mm
+        dphi = np.zeros_like(p.phi0)
+        r = p.r_mm.copy()
+        albedo = p.albedo.copy()
         prob = -np.expm1(-rate * self.shear_rate_grain * dt)
         for n in range(n_frames):
             if n > 0:
-                phi += omega * dt
-                hit = rng.random(p.r_mm.size) < prob
-                k = int(hit.sum())
+                hit = np.flatnonzero(rng.random(p.r_mm.size) < prob)
+                k = hit.size
                 if k:
-                    # re-place about the grain's home radius (no net radial drift) with an
-                    # angular kick of half a grain: the grain decorrelates, the mean flow stays
-                    r_new = p.r_mm[hit] + np.clip(rng.normal(0, 0.25 * d, k), -0.5 * d, 0.5 * d)
-                    r_new = np.clip(r_new, p.radius_mm[hit], big_r - p.radius_mm[hit])
-                    phi[hit] += rng.normal(0, 0.5 * d, k) / np.maximum(r_new, d)
+                    dr = np.clip(rng.normal(0.0, 0.15 * d, k), -0.3 * d, 0.3 * d)
+                    r_new = np.clip(p.r_mm[hit] + dr, p.radius_mm[hit], big_r - p.radius_mm[hit])
+                    ds = np.clip(rng.normal(0.0, 0.3 * d, k), -0.6 * d, 0.6 * d)
                     r[hit] = r_new
-                    omega[hit] = self.scene.omega_drive * self.profile.omega_norm(r_new)
-            yield phi, r
+                    dphi[hit] = ds / np.maximum(r_new, d)
+                    albedo[hit] = rng.uniform(0.8, 1.2, k)
+            yield p.phi0 + self.omega_grain * (n * dt) + dphi, r, albedo
 
     # --- one frame ----------------------------------------------------------------------------
-    def render(self, phi: np.ndarray, r_mm: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def render(
+        self,
+        phi: np.ndarray,
+        r_mm: np.ndarray,
+        rng: np.random.Generator,
+        albedo: np.ndarray | None = None,
+    ) -> np.ndarray:
         look = self.look
         rpx = r_mm / self.mm_per_px
         x = self.cx + rpx * np.cos(phi)
@@ -165,7 +178,7 @@ class _Scene:
             x,
             y,
             self.radius_px,
-            self.packing.albedo,
+            self.packing.albedo if albedo is None else albedo,
             shape=self.shape,
             sigma=look.blur_px,
             sharp=look.sharp,
@@ -244,8 +257,8 @@ def render_frames(
 
 def _frames(st: _Scene, n_frames: int) -> Iterator[np.ndarray]:
     rng_motion, rng_frames = (np.random.default_rng(s) for s in st._s_frames.spawn(2))
-    for phi, r in st.trajectories(n_frames, rng_motion):
-        yield st.render(phi, r, rng_frames)
+    for phi, r, albedo in st.trajectories(n_frames, rng_motion):
+        yield st.render(phi, r, rng_frames, albedo)
 
 
 def truth_dataset(
