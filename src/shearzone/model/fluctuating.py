@@ -1,0 +1,267 @@
+"""The fluctuating band (Török et al. 2007): narrow bands in a self-organised random potential.
+
+Every site carries a strength mu drawn from P(mu) (bottom-row sites weigh mu_rel * mu). Each step
+finds the narrow band in the current strengths, records it, and redraws the strengths of the sites
+on it (the rest keep their values). After a burn-in, the recorded bands are averaged.
+"""
+
+from __future__ import annotations
+
+import os
+import threading
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from shearzone._progress import Progress
+
+from . import _kernels
+from ._stats import integrated_autocorr_time, mean_and_error
+from .lattice import Lattice
+from .narrow import Engine, check_engine
+from .params import FluctuationParameters, ModelParameters
+
+#: Bands per kernel call (progress granularity).
+_CHUNK = 2000
+
+
+@dataclass(frozen=True)
+class ChainRecord:
+    """Raw accumulators of one chain: site visit counts, winding difference array, end columns."""
+
+    count: np.ndarray
+    diff: np.ndarray
+    end_col: np.ndarray
+
+
+def run_chain(
+    lat: Lattice,
+    fluct: FluctuationParameters,
+    n_bands: int,
+    seed: np.random.SeedSequence,
+    *,
+    engine: Engine = "numba",
+    on_progress=None,
+) -> ChainRecord:
+    """Run one chain: burn-in, then `n_bands` recorded bands, all randomness from `seed`.
+
+    Parameters
+    ----------
+    lat : Lattice
+    fluct : FluctuationParameters
+        Distribution, burn-in and renewal rule (``bands``, ``seed``, ``chains`` unused here).
+    n_bands : int
+        Bands to record.
+    seed : numpy.random.SeedSequence
+        The chain's seed; initial strengths first, then renewal draws in blocks.
+    engine : {"numba", "python"}
+    on_progress : callable, optional
+        Called with the number of bands just done.
+    """
+    check_engine(engine)
+    rng = np.random.default_rng(seed)
+    dist = fluct.distribution
+    n = lat.n_sites
+    ring = fluct.renewal == "neighbours"
+    need = n * (9 if ring else 1)
+    bufsize = max(8 * need, 1 << 16)
+    mu = dist.sample(rng, n)
+    f = lat.site_factor
+    m = mu * f
+    draws = dist.sample(rng, bufsize)
+    pos = 0
+    count = np.zeros(n, dtype=np.int64)
+    diff = np.zeros((lat.nh1, lat.ni1 + 1))
+    end_col = np.full(n_bands, -2, dtype=np.int64)
+    stamp = np.zeros(n + 1, dtype=np.int64)
+    nb, ca, cb = lat.neighbours
+    if engine == "numba":
+        work_f = np.empty(n)
+        work_i = np.empty(n, dtype=np.int64)
+        heap_d = np.empty(n * nb.shape[1] + 1)
+        heap_s = np.empty(n * nb.shape[1] + 1, dtype=np.int64)
+        path = np.empty(n, dtype=np.int64)
+        dummy_end = np.empty(1, dtype=np.int64)
+
+    for record, total in ((False, fluct.burn_in), (True, n_bands)):
+        t = 0
+        while t < total:
+            if draws.shape[0] - pos < need:
+                draws = dist.sample(rng, bufsize)
+                pos = 0
+            todo = min(_CHUNK, total - t)
+            if engine == "numba":
+                k, pos = _kernels.run_bands(
+                    todo, record, lat.source, mu, m, f, nb, ca, cb, lat.absorbing,
+                    lat.ring_neighbours, ring, draws, pos, need, lat.ni1, lat.nh, count, diff,
+                    end_col if record else dummy_end, t if record else 0, stamp, work_f, work_i,
+                    heap_d, heap_s, path,
+                )  # fmt: skip
+            else:
+                from . import _python
+
+                k, pos = _python.run_bands(
+                    lat, todo, record, mu, m, draws, pos, need, ring, count, diff,
+                    end_col if record else None, t, stamp,
+                )  # fmt: skip
+            t += k
+            if on_progress is not None and k:
+                on_progress(k)
+    return ChainRecord(count, diff, end_col)
+
+
+@dataclass(frozen=True)
+class FluctuatingBand:
+    """Averages of the fluctuating band.
+
+    Attributes
+    ----------
+    lattice : Lattice
+    omega_norm, omega_norm_err : numpy.ndarray
+        Surface angular velocity / Omega per column and its statistical error (from the integrated
+        autocorrelation time of each chain, combined over chains).
+    omega0_norm, omega0_norm_err : float
+        Area-weighted mean of omega_norm over r < 5 mm, and its error (same method).
+    omega0_norm_err_chains : float
+        The error of omega0_norm from the scatter of the chain means (NaN with one chain).
+    omega_norm_field : numpy.ndarray
+        (h, r): fraction of bands for which the site is on the turning side (1/2 on the band).
+    band_density : numpy.ndarray
+        (h, r): fraction of bands through each site.
+    tau_omega0, tau_surface_radius : float
+        Integrated autocorrelation times (bands) of the omega0 and the surface-radius series,
+        averaged over chains (NaN when the series is constant).
+    end_columns : list of numpy.ndarray
+        Per chain, the end column of every recorded band (-1 when closed).
+    """
+
+    lattice: Lattice
+    omega_norm: np.ndarray
+    omega_norm_err: np.ndarray
+    omega0_norm: float
+    omega0_norm_err: float
+    omega0_norm_err_chains: float
+    omega_norm_field: np.ndarray
+    band_density: np.ndarray
+    tau_omega0: float
+    tau_surface_radius: float
+    end_columns: list[np.ndarray]
+
+    @property
+    def n_bands(self) -> int:
+        """Recorded bands over all chains."""
+        return int(sum(e.size for e in self.end_columns))
+
+    @property
+    def closed_fraction(self) -> float:
+        """Fraction of recorded bands that are closed (end on the axis)."""
+        return float(sum(np.sum(e < 0) for e in self.end_columns) / self.n_bands)
+
+    def surface_radii_mm(self) -> np.ndarray:
+        """Surface radius of every open band (mm), chains concatenated."""
+        e = np.concatenate(self.end_columns)
+        return self.lattice.r_mm[e[e >= 0]]
+
+
+def surface_indicator(end_col: np.ndarray, ni1: int) -> np.ndarray:
+    """(bands, ni1): 1 where the surface column turns, 1/2 at the band's end, 0 outside."""
+    i = np.arange(ni1)[None, :]
+    e = end_col[:, None]
+    return (i < e) + 0.5 * (i == e)
+
+
+def _chain_surface_stats(lat: Lattice, end_col: np.ndarray):
+    ind = surface_indicator(end_col, lat.ni1)
+    n = end_col.size
+    mean = ind.mean(axis=0)
+    err = np.zeros(lat.ni1)
+    for i in np.flatnonzero(ind.var(axis=0) > 0):
+        err[i] = mean_and_error(ind[:, i])[1]
+    o0 = ind @ lat.omega0_weights
+    m0, e0, tau0 = mean_and_error(o0)
+    rs = np.where(end_col >= 0, end_col, 0) * lat.dr_mm
+    tau_r = integrated_autocorr_time(rs)
+    return n, mean, err, m0, e0, tau0, tau_r
+
+
+def fluctuating_band(
+    params: ModelParameters,
+    fluct: FluctuationParameters | None = None,
+    *,
+    engine: Engine = "numba",
+    workers: int | None = None,
+    progress: bool | None = None,
+) -> FluctuatingBand:
+    """Simulate the fluctuating band and average it.
+
+    Parameters
+    ----------
+    params : ModelParameters
+        Geometry, friction factors, lattice and stencil.
+    fluct : FluctuationParameters, optional
+        Bands, burn-in, seed, chains, P(mu), renewal rule (defaults if omitted).
+    engine : {"numba", "python"}
+        numba kernel (default) or the scipy.sparse.csgraph engine (slow; for checks).
+    workers : int, optional
+        Threads running chains at once (default: all cores, at most one per chain). The numba
+        kernel releases the GIL, so chains run in parallel. Results do not depend on `workers`.
+    progress : bool, optional
+        Draw a progress bar (default: when stderr is a terminal).
+
+    Returns
+    -------
+    FluctuatingBand
+    """
+    check_engine(engine)
+    fluct = fluct if fluct is not None else FluctuationParameters()
+    lat = Lattice.build(params)
+    c = fluct.chains
+    per = [fluct.bands // c + (1 if k < fluct.bands % c else 0) for k in range(c)]
+    seeds = np.random.SeedSequence(fluct.seed).spawn(c)
+    workers = workers or min(c, os.cpu_count() or 1)
+    bar = Progress(sum(per) + c * fluct.burn_in, "model", enabled=progress)
+    lock = threading.Lock()
+
+    def tick(k: int) -> None:
+        with lock:
+            bar.update(k)
+
+    def one(k: int) -> ChainRecord:
+        return run_chain(lat, fluct, per[k], seeds[k], engine=engine, on_progress=tick)
+
+    with bar:
+        if workers == 1 or c == 1:
+            recs = [one(k) for k in range(c)]
+        else:
+            with ThreadPoolExecutor(max_workers=workers) as ex:
+                recs = list(ex.map(one, range(c)))
+
+    n_tot = sum(per)
+    count = sum(r.count for r in recs)
+    diff = sum(r.diff for r in recs)
+    field = np.cumsum(diff, axis=1)[:, : lat.ni1] / n_tot
+    density = count.reshape(lat.nh1, lat.ni1) / n_tot
+    stats = [_chain_surface_stats(lat, r.end_col) for r in recs]
+    ns = np.array([s[0] for s in stats], dtype=float)
+    omega = sum(s[0] * s[1] for s in stats) / n_tot
+    omega_err = np.sqrt(sum((s[0] * s[2]) ** 2 for s in stats)) / n_tot
+    m0s = np.array([s[3] for s in stats])
+    omega0 = float(np.sum(ns * m0s) / n_tot)
+    omega0_err = float(np.sqrt(sum((s[0] * s[4]) ** 2 for s in stats)) / n_tot)
+    err_chains = float(np.std(m0s, ddof=1) / np.sqrt(c)) if c > 1 else float("nan")
+    taus0 = [s[5] for s in stats if np.isfinite(s[5])]
+    tausr = [s[6] for s in stats if np.isfinite(s[6])]
+    return FluctuatingBand(
+        lattice=lat,
+        omega_norm=omega,
+        omega_norm_err=omega_err,
+        omega0_norm=omega0,
+        omega0_norm_err=omega0_err,
+        omega0_norm_err_chains=err_chains,
+        omega_norm_field=field,
+        band_density=density,
+        tau_omega0=float(np.mean(taus0)) if taus0 else float("nan"),
+        tau_surface_radius=float(np.mean(tausr)) if tausr else float("nan"),
+        end_columns=[r.end_col for r in recs],
+    )

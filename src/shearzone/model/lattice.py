@@ -1,0 +1,238 @@
+"""The (r, h) lattice of the model: sites, K-stencil, static site weights, absorbing set.
+
+Placement
+---------
+Columns ``i = 0 .. ni`` sit at ``r = i * dr`` with ``dr = R_c / round(R_c / d)``, so that the axis
+``r = 0`` is column 0 and the split ``(R_c, 0)`` is a site; the last column is the one nearest to
+``R``. Rows ``j = 0 .. nh`` sit at ``h = j * dh`` with ``dh = H / round(H / d)``, so that the bottom
+is row 0 and the free surface ``h = H`` is row ``nh``. ``dr`` and ``dh`` differ from ``d`` (and from
+each other) by at most half a grain over R_c or H; edge lengths use the true spacings.
+
+Weights
+-------
+Site strength ``m = mu * f``. With ``boundary_rule="site"``, ``f = mu_rel`` on the bottom row,
+``wall_mu_rel`` on the last column (their product in the corner), 1 elsewhere. With the default
+``boundary_rule="edge"``, ``f = 1`` and instead the cost of a move along the bottom row (both ends
+at h = 0) is multiplied by mu_rel, that of a move along the wall column by wall_mu_rel.
+The load is ``p(h) = (H - h) + hP`` with ``hP = pressure_ratio * H``.
+The cost of the edge A -> B is the dissipation integral along the straight segment,
+``|AB| * integral_0^1 m(t) r(t)**2 p(t) dt``, with ``r`` and ``p`` exact along the segment and
+``m`` interpolated linearly between ``m_A`` and ``m_B`` (``edge_rule="exact"``, the default;
+3-point Gauss-Legendre, exact for this quartic). ``edge_rule="trapezoid"`` uses
+``|AB| * (w_A + w_B) / 2`` with the site weight ``w = m r**2 p``. Either way the cost is
+``m_A * cA[A, k] + m_B * cB[A, k]`` with geometric tables cA, cB.
+
+With P = 0 the surface sites have p = 0 and the axis sites r = 0. The trapezoid rule then makes the
+last move of a band to the surface cost ``|AB| w_A / 2`` whatever its horizontal offset, so moves
+(+1, 2) and (-1, 2) tie exactly and the end column is decided by the heap order; the exact rule
+has no such tie (the move toward the axis is cheaper, as in the continuum).
+
+Absorbing set: the axis column ``i = 0`` and the surface row ``j = nh``. They are never expanded: a
+band ends at the first absorbing site it settles (otherwise it would run along the unloaded surface
+for free).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from .params import ModelParameters
+
+
+def stencil_offsets(k: int) -> np.ndarray:
+    """Offsets (di, dj) with max(|di|, |dj|) <= k and gcd(|di|, |dj|) = 1, shape (S, 2).
+
+    ``k = 1`` gives the 8 king moves, ``k = 2`` 16, ``k = 3`` 32, ``k = 5`` 80 directions.
+    """
+    out = [
+        (di, dj)
+        for dj in range(-k, k + 1)
+        for di in range(-k, k + 1)
+        if (di, dj) != (0, 0) and math.gcd(abs(di), abs(dj)) == 1
+    ]
+    return np.array(out, dtype=np.int64)
+
+
+@dataclass(frozen=True)
+class Lattice:
+    """A built lattice (see the module docstring for the placement and weights).
+
+    Attributes
+    ----------
+    params : ModelParameters
+    ni, nh : int
+        Index of the last column (r ~ R) and of the surface row (h = H).
+    dr_mm, dh_mm : float
+        Column and row spacing.
+    i_split : int
+        Column of the split (the source site is ``(i_split, 0)``).
+    """
+
+    params: ModelParameters
+    ni: int
+    nh: int
+    dr_mm: float
+    dh_mm: float
+    i_split: int
+
+    @classmethod
+    def build(cls, params: ModelParameters) -> Lattice:
+        """Lay out the lattice for `params`."""
+        d = params.grain_diameter_mm
+        n_c = round(params.split_radius_mm / d)
+        dr = params.split_radius_mm / n_c
+        ni = round(params.cell_radius_mm / dr)
+        nh = max(round(params.fill_height_mm / d), 2)
+        return cls(params, ni, nh, dr, params.fill_height_mm / nh, n_c)
+
+    @property
+    def ni1(self) -> int:
+        """Number of columns."""
+        return self.ni + 1
+
+    @property
+    def nh1(self) -> int:
+        """Number of rows."""
+        return self.nh + 1
+
+    @property
+    def n_sites(self) -> int:
+        """Number of sites; site index ``s = j * ni1 + i``."""
+        return self.ni1 * self.nh1
+
+    @property
+    def source(self) -> int:
+        """Site index of the split (R_c, 0)."""
+        return self.i_split
+
+    @cached_property
+    def r_mm(self) -> np.ndarray:
+        """Column radii (mm)."""
+        return np.arange(self.ni1) * self.dr_mm
+
+    @cached_property
+    def h_mm(self) -> np.ndarray:
+        """Row heights (mm)."""
+        return np.arange(self.nh1) * self.dh_mm
+
+    @cached_property
+    def offsets(self) -> np.ndarray:
+        """Stencil offsets (S, 2) as (di, dj)."""
+        return stencil_offsets(self.params.stencil)
+
+    @cached_property
+    def load_mm(self) -> np.ndarray:
+        """p(h) = (H - h) + hP per row (mm); exactly hP on the surface row."""
+        p = self.params
+        load = (p.fill_height_mm - self.h_mm) + p.top_load_mm
+        load[-1] = p.top_load_mm
+        return load
+
+    @cached_property
+    def site_factor(self) -> np.ndarray:
+        """Friction factor f per site (mu_rel on the bottom row, wall_mu_rel on the last column)."""
+        f = np.ones((self.nh1, self.ni1))
+        if self.params.boundary_rule == "site":
+            f[0, :] *= self.params.mu_rel
+            f[:, -1] *= self.params.wall_mu_rel
+        return np.ascontiguousarray(f.ravel())
+
+    @cached_property
+    def site_weight(self) -> np.ndarray:
+        """``r**2 * p(h)`` per site (mm^3), flat."""
+        return np.ascontiguousarray((self.load_mm[:, None] * (self.r_mm**2)[None, :]).ravel())
+
+    @cached_property
+    def absorbing(self) -> np.ndarray:
+        """Boolean mask of absorbing sites (axis column and surface row), flat."""
+        a = np.zeros((self.nh1, self.ni1), dtype=np.bool_)
+        a[:, 0] = True
+        a[-1, :] = True
+        return a.ravel()
+
+    @cached_property
+    def neighbours(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(nb, cA, cB)``: neighbour site per (site, direction) or -1, and the cost tables.
+
+        All of shape (n_sites, S); the cost of the move from A along direction k is
+        ``m_A * cA[A, k] + m_B * cB[A, k]`` (mm^4 per unit strength).
+        """
+        off = self.offsets
+        i0 = np.arange(self.ni1)[None, :, None]
+        j0 = np.arange(self.nh1)[:, None, None]
+        i = i0 + off[None, None, :, 0]
+        j = j0 + off[None, None, :, 1]
+        ok = (i >= 0) & (i < self.ni1) & (j >= 0) & (j < self.nh1)
+        nb = np.where(ok, j * self.ni1 + i, -1).reshape(self.n_sites, len(off))
+        length = np.hypot(off[:, 0] * self.dr_mm, off[:, 1] * self.dh_mm)[None, None, :]
+        ra = (i0 * self.dr_mm).astype(float)
+        rb = np.clip(i, 0, self.ni) * self.dr_mm
+        pa = self.load_mm[j0]
+        pb = self.load_mm[np.clip(j, 0, self.nh)]
+        if self.params.edge_rule == "trapezoid":
+            ca = 0.5 * length * ra**2 * pa * np.ones(ok.shape)
+            cb = 0.5 * length * rb**2 * pb
+        else:
+            x, wq = np.polynomial.legendre.leggauss(3)
+            ca = np.zeros(ok.shape)
+            cb = np.zeros(ok.shape)
+            for t, wt in zip(0.5 * (x + 1.0), 0.5 * wq, strict=True):
+                f = wt * length * (ra + t * (rb - ra)) ** 2 * (pa + t * (pb - pa))
+                ca += (1.0 - t) * f
+                cb += t * f
+        if self.params.boundary_rule == "edge":
+            fac = np.ones(ok.shape)
+            fac = np.where((j0 == 0) & (j == 0), self.params.mu_rel, fac)
+            fac = np.where((i0 == self.ni) & (i == self.ni), fac * self.params.wall_mu_rel, fac)
+            ca = ca * fac
+            cb = cb * fac
+        ca = np.where(ok, ca, 0.0).reshape(nb.shape)
+        cb = np.where(ok, cb, 0.0).reshape(nb.shape)
+        return (
+            np.ascontiguousarray(nb, dtype=np.int64),
+            np.ascontiguousarray(ca),
+            np.ascontiguousarray(cb),
+        )
+
+    @cached_property
+    def edges(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Directed edges ``(src, dst, cA, cB)`` out of every non-absorbing site (for csgraph)."""
+        nb, ca, cb = self.neighbours
+        src = np.repeat(np.arange(self.n_sites), nb.shape[1])
+        dst = nb.ravel()
+        keep = (dst >= 0) & ~self.absorbing[src]
+        return src[keep], dst[keep], ca.ravel()[keep], cb.ravel()[keep]
+
+    @cached_property
+    def ring_neighbours(self) -> np.ndarray:
+        """The 9 offsets (self first, then the 8 neighbours) used by the ``neighbours`` renewal,
+        as site-index tables (n_sites, 9) with -1 outside the lattice."""
+        off = np.array(
+            [(0, 0), (-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)]
+        )
+        i = np.arange(self.ni1)[None, :, None] + off[None, None, :, 0]
+        j = np.arange(self.nh1)[:, None, None] + off[None, None, :, 1]
+        ok = (i >= 0) & (i < self.ni1) & (j >= 0) & (j < self.nh1)
+        return np.ascontiguousarray(
+            np.where(ok, j * self.ni1 + i, -1).reshape(self.n_sites, 9), dtype=np.int64
+        )
+
+    def ij(self, site: np.ndarray | int) -> tuple[np.ndarray, np.ndarray]:
+        """Column and row of site indices."""
+        site = np.asarray(site)
+        return site % self.ni1, site // self.ni1
+
+    @cached_property
+    def omega0_weights(self) -> np.ndarray:
+        """Area weights of the surface columns for omega0 (r < 5 mm), normalised to sum 1.
+
+        Column i stands for the ring [r_i - dr/2, r_i + dr/2] (clipped to [0, 5 mm]).
+        """
+        lo = np.clip(self.r_mm - 0.5 * self.dr_mm, 0.0, 5.0)
+        hi = np.clip(self.r_mm + 0.5 * self.dr_mm, 0.0, 5.0)
+        a = hi**2 - lo**2
+        return a / a.sum()
