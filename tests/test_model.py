@@ -135,10 +135,11 @@ def test_continuum_transition():
 # --- narrow band on the lattice -----------------------------------------------------------------
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("k", [3, 5])
-def test_narrow_band_matches_continuum_table(k):
+def test_narrow_band_matches_continuum_table(k, engine):
     for h_ratio, expected in TABLE.items():
-        band = narrow_band(fine(h_ratio, k=k))
+        band = narrow_band(fine(h_ratio, k=k), engine=engine)
         assert not band.closed
         assert band.surface_radius_mm / RC == pytest.approx(expected, abs=0.01), h_ratio
 
@@ -157,11 +158,12 @@ def test_narrow_band_python_engine_small(engine):
     assert band.surface_radius_mm / RC == pytest.approx(0.953, abs=0.015)
 
 
-def test_lattice_transition_open_to_closed():
+@pytest.mark.slow
+def test_lattice_transition_open_to_closed(engine):
     lo, hi = 0.68, 0.78
     while hi - lo > 0.002:
         mid = 0.5 * (lo + hi)
-        if narrow_band(fine(mid, k=3)).closed:
+        if narrow_band(fine(mid, k=3), engine=engine).closed:
             hi = mid
         else:
             lo = mid
@@ -170,32 +172,35 @@ def test_lattice_transition_open_to_closed():
 
 @pytest.mark.parametrize("pressure_ratio", [0.5, 2.0])
 @pytest.mark.parametrize("h_ratio", [0.2, 0.4, 0.6])
-def test_continuum_and_lattice_agree_with_top_load(pressure_ratio, h_ratio):
+def test_continuum_and_lattice_agree_with_top_load(pressure_ratio, h_ratio, engine):
     c = continuum_band(h_ratio, pressure_ratio=pressure_ratio)
-    b = narrow_band(fine(h_ratio, pressure_ratio=pressure_ratio))
+    b = narrow_band(fine(h_ratio, k=3, pressure_ratio=pressure_ratio), engine=engine)
     assert b.closed == c.closed
     if not c.closed:
         assert b.surface_radius_mm / RC == pytest.approx(c.r_end, abs=0.01)
 
 
 @pytest.mark.parametrize("h_ratio, pressure_ratio", [(0.1, 0.0), (0.3, 0.0), (0.2, 1.0)])
-def test_bottom_slide_condition(h_ratio, pressure_ratio):
+def test_bottom_slide_condition(h_ratio, pressure_ratio, engine):
     c = continuum_band(h_ratio, pressure_ratio=pressure_ratio)
     crit = 3 * c.energies["open"] / (h_ratio * (1 + pressure_ratio))  # mu_rel (H + hP)/3 = E_open
     if pressure_ratio == 0:
         assert crit == pytest.approx(1.5 * h_ratio, rel=0.05)  # shallow-layer estimate
-    below = narrow_band(fine(h_ratio, mu_rel=0.95 * crit, pressure_ratio=pressure_ratio))
-    above = narrow_band(fine(h_ratio, mu_rel=1.05 * crit, pressure_ratio=pressure_ratio))
+    kw = {"k": 3, "pressure_ratio": pressure_ratio}
+    below = narrow_band(fine(h_ratio, mu_rel=0.95 * crit, **kw), engine=engine)
+    above = narrow_band(fine(h_ratio, mu_rel=1.05 * crit, **kw), engine=engine)
     assert below.closed and below.slides_on_bottom
     assert not above.closed and np.all(above.path_h_mm[1:] > 0)
 
 
-def test_error_falls_with_stencil_and_k1_locks_in():
+def test_error_falls_with_stencil_and_k1_locks_in(engine):
     errs = {}
     for k in (1, 2, 3, 5):
-        errs[k] = abs(narrow_band(fine(0.3, n=200, k=k)).surface_radius_mm / RC - 0.953)
-    assert narrow_band(fine(0.3, n=200, k=1)).surface_radius_mm == pytest.approx(RC)  # lock-in
-    assert narrow_band(fine(0.3, n=400, k=1)).surface_radius_mm == pytest.approx(RC)
+        band = narrow_band(fine(0.3, n=200, k=k), engine=engine)
+        errs[k] = abs(band.surface_radius_mm / RC - 0.953)
+    assert errs[1] == pytest.approx(1 - 0.953)  # K = 1: locked to the vertical
+    k1_fine = narrow_band(fine(0.3, n=400, k=1))
+    assert k1_fine.surface_radius_mm == pytest.approx(RC)  # and it stays locked as d -> 0
     assert errs[1] > errs[2] > errs[3] >= errs[5]
     assert errs[5] < 0.005  # lattice resolution d / R_c = 0.005
 

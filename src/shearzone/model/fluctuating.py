@@ -17,7 +17,7 @@ import numpy as np
 from shearzone._progress import Progress
 
 from . import _kernels
-from ._stats import integrated_autocorr_time, mean_and_error
+from ._stats import integrated_autocorr_time, mean_and_error, means_and_errors
 from .lattice import Lattice
 from .narrow import Engine, check_engine
 from .params import FluctuationParameters, ModelParameters
@@ -172,13 +172,23 @@ def surface_indicator(end_col: np.ndarray, ni1: int) -> np.ndarray:
 
 
 def _chain_surface_stats(lat: Lattice, end_col: np.ndarray):
-    ind = surface_indicator(end_col, lat.ni1)
     n = end_col.size
-    mean = ind.mean(axis=0)
+    e = end_col[:, None]
+    i = np.arange(lat.ni1)
+    srt = np.sort(end_col)
+    above = n - np.searchsorted(srt, i, side="right")  # bands with end column > i
+    at = np.searchsorted(srt, i, side="right") - np.searchsorted(srt, i, side="left")
+    mean = (above + 0.5 * at) / n
     err = np.zeros(lat.ni1)
-    for i in np.flatnonzero(ind.var(axis=0) > 0):
-        err[i] = mean_and_error(ind[:, i])[1]
-    o0 = ind @ lat.omega0_weights
+    # only columns between the lowest and the highest end column carry a varying series
+    cols = np.arange(max(int(srt[0]), 0), min(int(srt[-1]) + 1, lat.ni1))
+    if cols.size:
+        sub = (cols[None, :] < e) + 0.5 * (cols[None, :] == e)
+        _, err[cols], _ = means_and_errors(sub)
+    w0 = lat.omega0_weights
+    k0 = int(np.flatnonzero(w0 > 0).max()) + 1
+    i0 = np.arange(k0)[None, :]
+    o0 = ((i0 < e) + 0.5 * (i0 == e)) @ w0[:k0]
     m0, e0, tau0 = mean_and_error(o0)
     rs = np.where(end_col >= 0, end_col, 0) * lat.dr_mm
     tau_r = integrated_autocorr_time(rs)
