@@ -116,7 +116,7 @@ def test_progress_silent_when_not_a_terminal():
 
 def test_cli_usage_error_is_one_line_and_status_2(capsys):
     with pytest.raises(SystemExit) as exc:
-        main(["model", "--no-such-option"])
+        main(["model", "-o", "unused.nc", "--no-such-option"])
     assert exc.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "no-such-option" in err
