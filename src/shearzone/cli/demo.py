@@ -1,14 +1,30 @@
-"""``shearzone demo``: not built yet."""
+"""``shearzone demo [OUTDIR]``: the main job end to end on a built-in synthetic experiment set."""
 
 from __future__ import annotations
 
 import argparse
-
-from ._common import not_built
+import sys
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the ``demo`` subcommand."""
-    p = sub.add_parser("demo", help="(not built yet)", description="Not built yet.")
-    p.add_argument("outdir", nargs="?", default="demo_out")
-    p.set_defaults(handler=not_built("demo", "see the open issues"))
+    p = sub.add_parser(
+        "demo",
+        help="synthetic experiments -> piv -> model -> compare, end to end",
+        description="Film four synthetic experiments with known truth, measure them by PIV, "
+        "solve the model over a grid of mu_rel, and compare; writes everything to OUTDIR.",
+    )
+    p.add_argument("outdir", nargs="?", default="demo_out", help="output folder (demo_out)")
+    p.add_argument("--force", action="store_true", help="replace a non-empty OUTDIR")
+    p.add_argument("--bands", type=int, default=20_000, help="bands per model solve (20000)")
+    p.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Call :func:`shearzone.demo.run_demo` and print its table."""
+    from shearzone.demo import format_rows, run_demo
+
+    rows = run_demo(args.outdir, force=args.force, bands=args.bands)
+    sys.stdout.write(format_rows(rows) + "\n")
+    sys.stdout.write(f"wrote {args.outdir}/ (compare.json, compare.csv, figures/, piv/, model/)\n")
+    return 0
