@@ -64,3 +64,14 @@ def test_minimum_at_grid_edge_is_no_fit(rng):
 def test_needs_three_models(rng):
     with pytest.raises(InputError, match="three or more"):
         fit_mu_rel(_measured(0.3, rng), [_model(0.1), _model(0.2)])
+
+
+def test_flat_chi2_is_no_fit(rng):
+    """Models identical above mu_rel = 1 (a rough bottom never slides): mu_rel is undetermined."""
+    grid = [0.25, 0.5, 1.0, 2.0, 4.0]
+    flat = [_model(min(m, 1.0)) for m in grid]
+    for ds, m in zip(flat, grid, strict=True):
+        ds.attrs["mu_rel"] = m
+    fit = fit_mu_rel(_measured(1.0, rng), flat)
+    assert math.isnan(fit.mu_rel)
+    assert "flat" in fit.note

@@ -105,3 +105,16 @@ def test_shear_rate_zone_says_nan_where_noise_swamps_it(rng):
     w = erf_profile(R, 60.0, 8.0, 1.0) + rng.normal(0, 0.02, R.size)
     z = shear_rate_zone(R, w, omega_norm_err=np.full(R.size, 0.02))
     assert math.isnan(z.R_s_mm) and math.isnan(z.delta_mm)
+
+
+def test_noisy_axis_rings_do_not_capture_the_peak():
+    """A PIV ring at the axis holds few pixels: its jump must not be taken for the zone."""
+    r = np.arange(0.5, 100.0, 1.0)
+    w = erf_profile(r, 70.0, 6.5, 1.0)
+    w[0] = 1.23  # measured: the 0.5 mm ring of a 500 px demo frame, error 0.135
+    err = np.full(r.size, 5e-4)
+    err[:5] = [0.135, 0.041, 0.022, 0.017, 0.007]
+    z = shear_rate_zone(r, w, omega_norm_err=err)
+    assert z.R_s_mm == pytest.approx(70.0, abs=0.05)
+    # Without the errors, the default range r >= 5 mm still keeps the axis ring out.
+    assert shear_rate_zone(r, w).R_s_mm == pytest.approx(70.0, abs=0.05)

@@ -30,10 +30,11 @@ class MuRelFit:
     Attributes
     ----------
     mu_rel : float
-        Best-fitting mu_rel (1); NaN when there is no interior minimum.
+        Best-fitting mu_rel (1); NaN when there is no interior minimum or chi2 is too flat
+        beside it to give an error (the note says which).
     mu_rel_err : float
         One-sigma error (1): where chi2 has risen by max(1, reduced chi2), the mean of the two
-        sides; NaN when chi2 is too flat to tell.
+        sides.
     reduced_chi2 : float
         chi2 per degree of freedom at the fitted mu_rel.
     grid : tuple of float
@@ -177,4 +178,10 @@ def fit_mu_rel(
                 abs(brentq(lambda x: chi2_at(x) - target, min(xmin, edge), max(xmin, edge)) - xmin)
             )
     mu = math.exp(xmin)
+    if not all(math.isfinite(v) for v in sides):
+        # chi2 stays within its error bar across a neighbouring grid interval: the profile does
+        # not pin mu_rel down there (e.g. every mu_rel >= 1 gives the same surface flow).
+        flat = [f"{mus[k - 1]:g}", f"{mus[k + 1]:g}"][0 if math.isnan(sides[0]) else 1]
+        note = f"chi2 is flat toward mu_rel = {flat}: the profile does not determine mu_rel"
+        return MuRelFit(math.nan, math.nan, red, grid, chis, note)
     return MuRelFit(mu, mu * 0.5 * (sides[0] + sides[1]), red, grid, chis, "")

@@ -104,6 +104,7 @@ def shear_rate_zone(
     *,
     valid: np.ndarray | None = None,
     omega_norm_err: np.ndarray | None = None,
+    r_range_mm: tuple[float, float] = (5.0, math.inf),
     n_resample: int = 32,
     seed: int = 0,
     smooth_mm: float = 2.0,
@@ -116,7 +117,9 @@ def shear_rate_zone(
     `n_resample` copies of the profile with Gaussian noise of that size added (a parametric
     resampling around the data, so slightly conservative). Where the estimator breaks down the
     answer is NaN, not a number that merely looks like one: when more than 20 % of the copies
-    give no zone, or the spread of R_s exceeds half the width.
+    give no zone, the spread of R_s exceeds half the width, or that of delta a quarter of it
+    (noise inflates the variance: at noise 0.02 on 0.5 mm rings delta came out 18.9 +- 5.9 mm
+    for a true 8 mm).
 
     Parameters
     ----------
@@ -137,7 +140,12 @@ def shear_rate_zone(
     min_points : int
         Fewer usable points than this give NaN.
     omega_norm_err : array (n,), optional
-        One-sigma errors of `omega_norm` (1), for the error estimate.
+        One-sigma errors of `omega_norm` (1), for the error estimate. Rings whose error exceeds
+        ten times the median error are left out: near the axis a PIV ring holds few pixels, and
+        one such ring's jump can exceed the whole shear-zone peak.
+    r_range_mm : (float, float)
+        Rings used (mm). The default leaves out r < 5 mm, where omega0 is measured on its own
+        and ring estimates are noisiest.
     n_resample : int
         Copies used for the error estimate (with `omega_norm_err`).
     seed : int
@@ -152,12 +160,20 @@ def shear_rate_zone(
     if smooth_mm < 0 or window_sigmas <= 0:
         raise InputError("smooth_mm must be >= 0 and window_sigmas > 0")
     kw = {"smooth_mm": smooth_mm, "window_sigmas": window_sigmas, "min_points": min_points}
-    r, w = _clean(r_mm, omega_norm, valid)
+    rr = np.asarray(r_mm, float)
+    use = (rr >= r_range_mm[0]) & (rr <= r_range_mm[1])
+    if valid is not None:
+        use &= np.asarray(valid).astype(bool)
+    if omega_norm_err is not None:
+        err_all = np.asarray(omega_norm_err, float)
+        good = np.isfinite(err_all)
+        if np.any(use & good):
+            use &= good & (err_all <= 10.0 * np.median(err_all[use & good]))
+    r, w = _clean(r_mm, omega_norm, use)
     zone = _shear_rate_zone(r, w, **kw)
     if omega_norm_err is None or n_resample < 2 or not math.isfinite(zone.R_s_mm):
         return zone
-    e = _clean_like(r_mm, omega_norm, valid, omega_norm_err)
-    e = np.where(np.isfinite(e), e, 0.0)
+    e = _clean_like(r_mm, omega_norm, use, omega_norm_err)
     rng = np.random.default_rng(seed)
     est = np.array(
         [
@@ -172,7 +188,7 @@ def shear_rate_zone(
     if ok.mean() < 0.8:
         return ShearRateZone(math.nan, math.nan, zone.window_mm)
     rs_err, d_err = (float(v) for v in np.std(est[ok], axis=0, ddof=1))
-    if rs_err > 0.5 * zone.delta_mm:
+    if rs_err > 0.5 * zone.delta_mm or d_err > 0.25 * zone.delta_mm:
         return ShearRateZone(math.nan, math.nan, zone.window_mm, rs_err, d_err)
     return ShearRateZone(zone.R_s_mm, zone.delta_mm, zone.window_mm, rs_err, d_err)
 
