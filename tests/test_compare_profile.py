@@ -118,3 +118,12 @@ def test_noisy_axis_rings_do_not_capture_the_peak():
     assert z.R_s_mm == pytest.approx(70.0, abs=0.05)
     # Without the errors, the default range r >= 5 mm still keeps the axis ring out.
     assert shear_rate_zone(r, w).R_s_mm == pytest.approx(70.0, abs=0.05)
+
+
+def test_exact_zero_errors_keep_their_rings():
+    """A model profile's error is exactly 0 where every band agrees; those rings stay in."""
+    r = np.arange(0.0, 100.0, 2.0)
+    w = erf_profile(r, 70.7, 1.8, 1.0)
+    err = np.where((w > 1e-6) & (w < 1 - 1e-6), 1e-3, 0.0)
+    z = shear_rate_zone(r, w, omega_norm_err=err)
+    assert z.R_s_mm == pytest.approx(70.7, abs=0.3)  # a zone of one lattice cell (2 mm)

@@ -191,7 +191,7 @@ def format_rows(rows: Sequence[dict[str, Any]]) -> str:
     """A plain-text table of the demo: measured next to true, and the fitted mu_rel."""
     head = (
         f"{'experiment':<22}{'R_s mm':>14}{'delta mm':>14}{'omega0/Omega':>22}"
-        f"{'erf R_s':>9}{'mu_rel fit':>12}"
+        f"{'erf R_s':>9}{'mu_rel fit':>12}{'chi2/dof':>10}"
     )
     lines = [head, "-" * len(head)]
 
@@ -205,6 +205,10 @@ def format_rows(rows: Sequence[dict[str, Any]]) -> str:
             f"{f(r['delta_mm'], 6, 2)} ({f(r['truth_delta_mm'], 5, 1)})"
             f"{f(r['omega0_norm'], 10, 5)} ({f(r['truth_omega0_norm'], 8, 5)})"
             f"{f(r['R_s_mm_erf'], 9, 2)}{f(r['mu_rel_fit'], 12, 3)}"
+            f"{f(r['mu_rel_fit_reduced_chi2'], 10, 1)}"
         )
-    lines.append("(true values of the synthetic scene in parentheses)")
+    lines.append(
+        "(true values of the synthetic scene in parentheses; chi2/dof of the mu_rel fit: far "
+        "above 1 means no mu_rel makes the model's profile the filmed one)"
+    )
     return "\n".join(lines)

@@ -167,8 +167,10 @@ def shear_rate_zone(
     if omega_norm_err is not None:
         err_all = np.asarray(omega_norm_err, float)
         good = np.isfinite(err_all)
-        if np.any(use & good):
-            use &= good & (err_all <= 10.0 * np.median(err_all[use & good]))
+        positive = use & good & (err_all > 0)
+        use &= good
+        if np.any(positive):  # a model's error is exactly 0 where all bands agree: keep those
+            use &= err_all <= 10.0 * np.median(err_all[positive])
     r, w = _clean(r_mm, omega_norm, use)
     zone = _shear_rate_zone(r, w, **kw)
     if omega_norm_err is None or n_resample < 2 or not math.isfinite(zone.R_s_mm):

@@ -85,7 +85,9 @@ def zone_summary(
         ``source, fill_height_mm, pressure_ratio, R_s_mm, R_s_err_mm, delta_mm, delta_err_mm,
         R_s_mm_erf, R_s_err_mm_erf, delta_mm_erf, delta_err_mm_erf, erf_residual_rms,
         omega0_norm, omega0_norm_err, valid_fraction, mu_rel_fit, mu_rel_fit_err,
-        mu_rel_fit_note`` (mm, 1). Missing quantities are NaN, never a guess.
+        mu_rel_fit_reduced_chi2, mu_rel_fit_note`` (mm, 1). A reduced chi2 far above one says
+        the model's profile shape does not match the measured one at any mu_rel. Missing
+        quantities are NaN, never a guess.
     """
     r = np.asarray(ds["r"], float)
     w = np.asarray(ds["omega_norm"], float)
@@ -123,11 +125,17 @@ def zone_summary(
     same = match_models(ds, models)
     if len(same) >= 3:
         fit = fit_mu_rel(ds, same)
-        row.update(mu_rel_fit=fit.mu_rel, mu_rel_fit_err=fit.mu_rel_err, mu_rel_fit_note=fit.note)
+        row.update(
+            mu_rel_fit=fit.mu_rel,
+            mu_rel_fit_err=fit.mu_rel_err,
+            mu_rel_fit_reduced_chi2=fit.reduced_chi2,
+            mu_rel_fit_note=fit.note,
+        )
     else:
         row.update(
             mu_rel_fit=math.nan,
             mu_rel_fit_err=math.nan,
+            mu_rel_fit_reduced_chi2=math.nan,
             mu_rel_fit_note=f"{len(same)} model profile(s) at this H and P; three or more needed",
         )
     return {k: (float(v) if isinstance(v, np.floating) else v) for k, v in row.items()}
