@@ -1,13 +1,29 @@
-"""``shearzone sweep``: not built yet."""
+"""``shearzone sweep SWEEP.toml -o sweep.nc``: a grid of model solves, here or on Dask."""
 
 from __future__ import annotations
 
 import argparse
 
-from ._common import not_built
-
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the ``sweep`` subcommand."""
-    p = sub.add_parser("sweep", help="(not built yet)", description="Not built yet.")
-    p.set_defaults(handler=not_built("sweep", "see the open issues"))
+    p = sub.add_parser(
+        "sweep",
+        help="a grid of model solves (and PIV folders), locally or on a Dask cluster",
+        description="Run the Cartesian product of the [grid] lists of SWEEP.toml through the "
+        "model (fixed options in [model]; optional [piv] folders) and write sweep.nc.",
+    )
+    p.add_argument("sweep_file", metavar="SWEEP.toml", help="the sweep description")
+    p.add_argument("-o", "--output", required=True, help="output netCDF file (sweep.nc)")
+    p.add_argument(
+        "--scheduler", metavar="ADDRESS", help="Dask scheduler address (needs shearzone[dask])"
+    )
+    p.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Call :func:`shearzone.sweep.run_sweep`."""
+    from shearzone.sweep import run_sweep
+
+    run_sweep(args.sweep_file, output=args.output, scheduler=args.scheduler)
+    return 0
