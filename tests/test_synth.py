@@ -8,6 +8,8 @@ import cv2
 import numpy as np
 import pytest
 import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from shearzone._files import check_labelled
 from shearzone.cli import main
@@ -235,20 +237,20 @@ def test_rearrangement_only_where_sheared():
     from shearzone.data_synthetic._synth import _Scene
 
     scene = Scene(cell_radius_mm=20.0, split_radius_mm=15.0, fill_height_mm=5.0, rearrangement=20.0)
-    st = _Scene(ErfProfile(R_s_mm=12.0, delta_mm=2.0), scene, SMALL_CAM, Look(), 0, "numpy")
-    traj = list(st.trajectories(30, np.random.default_rng(0)))
+    sc = _Scene(ErfProfile(R_s_mm=12.0, delta_mm=2.0), scene, SMALL_CAM, Look(), 0, "numpy")
+    traj = list(sc.trajectories(30, np.random.default_rng(0)))
     phi, r, albedo = traj[-1]
-    exact = st.packing.phi0 + st.omega_grain * 29 / 30
+    exact = sc.packing.phi0 + sc.omega_grain * 29 / 30
     moved = np.abs(phi - exact) > 1e-12
-    zone = np.abs(st.packing.r_mm - 12.0) < 2.0
-    calm = st.packing.r_mm < 4.0
+    zone = np.abs(sc.packing.r_mm - 12.0) < 2.0
+    calm = sc.packing.r_mm < 4.0
     assert moved[zone].mean() > 0.3
-    assert not moved[calm].any() and np.array_equal(albedo[calm], st.packing.albedo[calm])
+    assert not moved[calm].any() and np.array_equal(albedo[calm], sc.packing.albedo[calm])
     # offsets are bounded (redrawn, not accumulated) and grains stay inside the wall
     d = scene.grain_diameter_mm
-    assert np.all(np.abs(r - st.packing.r_mm) <= 0.3 * d + 1e-12)
+    assert np.all(np.abs(r - sc.packing.r_mm) <= 0.3 * d + 1e-12)
     assert np.all(np.abs(phi - exact) * np.maximum(r, d) <= 0.6 * d + 1e-12)
-    assert np.all(r <= 20.0 - st.packing.radius_mm + 1e-12)
+    assert np.all(r <= 20.0 - sc.packing.radius_mm + 1e-12)
 
 
 # ---------------------------------------------------------------- bad input
@@ -443,3 +445,33 @@ def test_cli_profile_file(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "bad.txt" in err
     assert not (tmp_path / "no").exists()
+
+
+def test_cli_clean_with_explicit_nuisance(tmp_path):
+    out = tmp_path / "c"
+    assert (
+        main(["synth", str(out), *SMALL_ARGS, "--frames", "1", "--clean", "--flicker", "0.02"]) == 0
+    )
+    with xr.open_dataset(out / "truth.nc") as ds:
+        assert ds.attrs["flicker"] == 0.02 and ds.attrs["read_noise"] == 0.0
+        assert ds.attrs["vignetting"] == 0.0
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    x=st.floats(10.0, 11.0),
+    y=st.floats(10.0, 11.0),
+    shift=st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)),
+    radius=st.floats(2.0, 6.0),
+    blur=st.floats(0.7, 1.5),
+)
+def test_centroid_follows_any_subpixel_shift(x, y, shift, radius, blur):
+    # Property form of the sub-pixel test: any bead size and blur >= 0.7 px, any shift;
+    # tolerance 0.01 px as asked (the analytic profile gives errors of order 1e-4 px or less).
+    shape = (32, 32)
+    a = _centroid(render_grains([x + 5], [y + 5], [radius], shape=shape, blur_px=blur))
+    b = _centroid(
+        render_grains([x + 5 + shift[0]], [y + 5 + shift[1]], [radius], shape=shape, blur_px=blur)
+    )
+    assert b[0] - a[0] == pytest.approx(shift[0], abs=0.01)
+    assert b[1] - a[1] == pytest.approx(shift[1], abs=0.01)

@@ -84,13 +84,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--blur-px", type=float, default=0.8, help="optical blur sigma (px)")
     g.add_argument("--sharp", action="store_true", help="hard-edged aliased grains, no blur")
     g.add_argument("--contrast", type=float, default=1.0, help="contrast factor (< 1: low)")
-    g.add_argument("--illumination-gradient", type=float, default=0.15)
-    g.add_argument("--vignetting", type=float, default=0.2)
-    g.add_argument("--flicker", type=float, default=0.01, help="relative brightness jitter")
-    g.add_argument("--read-noise", type=float, default=0.008, help="fraction of full scale")
-    g.add_argument("--shot-noise", type=float, default=0.0002)
+    g.add_argument("--illumination-gradient", type=float, default=None, help="default 0.15")
+    g.add_argument("--vignetting", type=float, default=None, help="default 0.2")
+    g.add_argument("--flicker", type=float, default=None, help="relative, default 0.01")
+    g.add_argument("--read-noise", type=float, default=None, help="of full scale, default 0.008")
+    g.add_argument("--shot-noise", type=float, default=None, help="default 0.0002")
     g.add_argument("--glare", type=float, default=0.0, help="top-plate glare peak (0: none)")
-    g.add_argument("--clean", action="store_true", help="no gradient, vignetting, flicker, noise")
+    g.add_argument(
+        "--clean",
+        action="store_true",
+        help="no gradient, vignetting, flicker or noise unless given explicitly",
+    )
     p.set_defaults(handler=run)
 
 
@@ -122,15 +126,11 @@ def run(args: argparse.Namespace) -> int:
         bit_depth=args.bit_depth,
         rotation_sense=args.rotation_sense,
     )
+    base = Look.clean() if args.clean else Look()
     nuisance = {
-        "illumination_gradient": args.illumination_gradient,
-        "vignetting": args.vignetting,
-        "flicker": args.flicker,
-        "read_noise": args.read_noise,
-        "shot_noise": args.shot_noise,
+        name: getattr(args, name) if getattr(args, name) is not None else getattr(base, name)
+        for name in ("illumination_gradient", "vignetting", "flicker", "read_noise", "shot_noise")
     }
-    if args.clean:
-        nuisance = dict.fromkeys(nuisance, 0.0)
     look = Look(
         blur_px=args.blur_px,
         sharp=args.sharp,
