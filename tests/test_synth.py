@@ -475,3 +475,42 @@ def test_centroid_follows_any_subpixel_shift(x, y, shift, radius, blur):
     )
     assert b[0] - a[0] == pytest.approx(shift[0], abs=0.01)
     assert b[1] - a[1] == pytest.approx(shift[1], abs=0.01)
+
+
+@pytest.mark.parametrize("sense", ["ccw", "cw"])
+def test_ring_correlation_recovers_the_truth(sense):
+    # End-to-end self-check of motion, axis, scale and sense: a crude ring cross-correlation
+    # (cubic-spline sampling on 5 circles spanning 1 mm, FFT correlation, parabolic peak) on
+    # two clean frames 1 s apart must give the truth's omega(r)/Omega. Tolerance 0.03: the
+    # 1 mm band spans a range of omega in the shear zone (delta = 3 mm) and the peak fit is
+    # crude; errors measured here are <= 0.015.
+    from scipy import ndimage
+
+    profile = ErfProfile(R_s_mm=10.0, delta_mm=3.0)
+    cam = Camera(size_px=(240, 240), fps=1.0, center_px=(121.3, 118.6), rotation_sense=sense)
+    f0, f1 = render_frames(profile, n_frames=2, scene=SMALL, camera=cam, look=Look.clean())
+    truth = truth_dataset(profile, scene=SMALL, camera=cam)
+    s = float(truth.mm_per_px)
+    cx, cy = float(truth.center_px_x), float(truth.center_px_y)
+    sign = 1.0 if truth.attrs["rotation_sense_on_screen"] == "ccw" else -1.0
+    n = 2048
+    th = np.arange(n) * 2 * np.pi / n
+
+    def ring(img, r_mm):
+        out = np.zeros(n)
+        for dr in np.linspace(-0.5, 0.5, 5):
+            rp = (r_mm + dr) / s
+            v = ndimage.map_coordinates(
+                img.astype(float), [cy - sign * rp * np.sin(th), cx + rp * np.cos(th)], order=3
+            )
+            out += v - v.mean()
+        return out
+
+    for r in (3.0, 6.0, 9.0, 10.0, 11.0, 14.0, 17.0):
+        c = np.fft.irfft(np.conj(np.fft.rfft(ring(f0, r))) * np.fft.rfft(ring(f1, r)), n)
+        k = int(np.argmax(c))
+        cm, c0, cp = c[k - 1], c[k], c[(k + 1) % n]
+        peak = k + 0.5 * (cm - cp) / (cm - 2 * c0 + cp)
+        peak = peak - n if peak > n / 2 else peak
+        omega_norm = peak * 2 * np.pi / n / SMALL.omega_drive  # 1 s between the frames
+        assert omega_norm == pytest.approx(float(truth.omega_norm.interp(r=r)), abs=0.03)
