@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import cv2
@@ -238,7 +239,7 @@ def test_rearrangement_only_where_sheared():
 
     scene = Scene(cell_radius_mm=20.0, split_radius_mm=15.0, fill_height_mm=5.0, rearrangement=20.0)
     sc = _Scene(ErfProfile(R_s_mm=12.0, delta_mm=2.0), scene, SMALL_CAM, Look(), 0, "numpy")
-    traj = list(sc.trajectories(30, np.random.default_rng(0)))
+    traj = list(sc.trajectories(30))
     phi, r, albedo = traj[-1]
     exact = sc.packing.phi0 + sc.omega_grain * 29 / 30
     moved = np.abs(phi - exact) > 1e-12
@@ -514,3 +515,15 @@ def test_ring_correlation_recovers_the_truth(sense):
         peak = peak - n if peak > n / 2 else peak
         omega_norm = peak * 2 * np.pi / n / SMALL.omega_drive  # 1 s between the frames
         assert omega_norm == pytest.approx(float(truth.omega_norm.interp(r=r)), abs=0.03)
+
+
+def test_frame_indices_render_the_same_frames():
+    kw = dict(scene=dataclasses.replace(SMALL, rearrangement=5.0), camera=SMALL_CAM, seed=2)
+    allf = list(render_frames(n_frames=8, **kw))
+    some = list(render_frames(frame_indices=[2, 7], **kw))
+    np.testing.assert_array_equal(some[0], allf[2])
+    np.testing.assert_array_equal(some[1], allf[7])
+    with pytest.raises(InputError, match="strictly increasing"):
+        render_frames(frame_indices=[3, 3], **kw)
+    with pytest.raises(InputError, match="exactly one"):
+        render_frames(n_frames=2, frame_indices=[1], **kw)

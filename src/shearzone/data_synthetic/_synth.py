@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Literal
 
 import cv2
 import numpy as np
 import xarray as xr
-from scipy import ndimage
+from scipy import ndimage, special
 
 from shearzone._files import atomic_folder, write_netcdf_atomic
 from shearzone._progress import Progress
@@ -56,8 +57,8 @@ class _Scene:
         self.engine = resolve_engine(engine)
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
             raise InputError(f"seed (--seed) must be a non-negative integer, got {seed!r}")
-        ss = np.random.SeedSequence(int(seed))
-        s_pack, s_static, self._s_frames = ss.spawn(3)
+        self._entropy = int(seed)
+        s_pack, s_static = np.random.SeedSequence(self._entropy).spawn(2)
         self.packing: Packing = pack_grains(scene, rng=np.random.default_rng(s_pack))
         self.mm_per_px = camera.scale(scene)
         self.cx, self.cy = camera.center()
@@ -92,7 +93,7 @@ class _Scene:
         def step(edge_mm: float) -> np.ndarray:
             if sig_mm == 0:
                 return (rad >= edge_mm).astype(np.float64)
-            return 0.5 * _erfc((edge_mm - rad) / (math.sqrt(2) * sig_mm))
+            return 0.5 * special.erfc((edge_mm - rad) / (math.sqrt(2) * sig_mm))
 
         # stationary texture of the rim: smoothed noise, about a grain in size
         tex = rng.standard_normal(self.shape)
@@ -114,9 +115,10 @@ class _Scene:
         if look.glare > 0:
             # a stationary elongated reflection of the lamp in the top plate
             big_r_px = big_r / self.mm_per_px
-            gx = self.cx + 0.35 * big_r_px * math.cos(rng.uniform(0, 2 * math.pi))
-            gy = self.cy + 0.35 * big_r_px * math.sin(rng.uniform(0, 2 * math.pi))
-            t = rng.uniform(0, math.pi)
+            where = rng.uniform(0, 2 * math.pi)
+            gx = self.cx + 0.35 * big_r_px * math.cos(where)
+            gy = self.cy + 0.35 * big_r_px * math.sin(where)
+            t = rng.uniform(0, math.pi)  # orientation of the streak
             a_ = (xx - gx) * math.cos(t) + (yy - gy) * math.sin(t)
             b_ = -(xx - gx) * math.sin(t) + (yy - gy) * math.cos(t)
             glare = look.glare * np.exp(
@@ -125,9 +127,11 @@ class _Scene:
         return bg, lamp, glare
 
     # --- motion -------------------------------------------------------------------------------
-    def trajectories(
-        self, n_frames: int, rng: np.random.Generator
-    ) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    def frame_rng(self, kind: int, n: int) -> np.random.Generator:
+        """The generator of frame `n` for `kind` (1 motion, 2 camera): depends on (seed, n) only."""
+        return np.random.default_rng(np.random.SeedSequence(self._entropy, spawn_key=(kind, n)))
+
+    def trajectories(self, n_frames: int) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """Yield polar angle (rad, drive sense), radius (mm) and albedo of every grain, per frame.
 
         Each grain sits at a site that turns rigidly, ``phi0 + omega(r_site) t``. A
@@ -151,6 +155,7 @@ class _Scene:
         prob = -np.expm1(-rate * self.shear_rate_grain * dt)
         for n in range(n_frames):
             if n > 0:
+                rng = self.frame_rng(1, n)
                 hit = np.flatnonzero(rng.random(p.r_mm.size) < prob)
                 k = hit.size
                 if k:
@@ -205,16 +210,11 @@ class _Scene:
         )
 
 
-def _erfc(z: np.ndarray) -> np.ndarray:
-    from scipy import special
-
-    return special.erfc(z)
-
-
 def render_frames(
     profile: ErfProfile | TabulatedProfile | str | os.PathLike[str] | None = None,
     *,
-    n_frames: int,
+    n_frames: int | None = None,
+    frame_indices: Sequence[int] | None = None,
     scene: Scene | None = None,
     camera: Camera | None = None,
     look: Look | None = None,
@@ -228,12 +228,16 @@ def render_frames(
     profile : ErfProfile, TabulatedProfile or path-like, optional
         omega(r)/Omega; a path is read with :meth:`TabulatedProfile.from_file` (a ``model.nc``
         or a text table); default :class:`ErfProfile` ().
-    n_frames : int
-        Number of frames; frame n is at time ``n / camera.fps`` (s).
+    n_frames : int, optional
+        Render frames 0 .. n_frames - 1; frame n is at time ``n / camera.fps`` (s).
+    frame_indices : sequence of int, optional
+        Instead of `n_frames`: render only these frame numbers (increasing, >= 0), e.g. a pair
+        hundreds of frames apart. Frame n is the same whichever others are rendered.
     scene, camera, look : optional
         Parameter sets (defaults: the paper's cell at 1000 x 1000 px).
     seed : int
-        The only source of randomness (packing, texture, flicker, noise, rearrangements).
+        The only source of randomness (packing, texture, flicker, noise, rearrangements); each
+        frame's flicker, noise and rearrangements depend on (seed, frame number) only.
     engine : {"auto", "numba", "numpy"}
         Rendering engine; both give the same images.
 
@@ -242,8 +246,7 @@ def render_frames(
     numpy.ndarray
         Grey frames of shape (H, W), uint8 or uint16 as ``camera.bit_depth``; row 0 is the top.
     """
-    if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or n_frames < 1:
-        raise InputError(f"n_frames (--frames) must be a positive integer, got {n_frames!r}")
+    indices = _frame_indices(n_frames, frame_indices)
     st = _Scene(
         _check_profile(profile),
         scene or Scene(),
@@ -252,13 +255,31 @@ def render_frames(
         seed,
         engine,
     )
-    return _frames(st, int(n_frames))
+    return _frames(st, indices)
 
 
-def _frames(st: _Scene, n_frames: int) -> Iterator[np.ndarray]:
-    rng_motion, rng_frames = (np.random.default_rng(s) for s in st._s_frames.spawn(2))
-    for phi, r, albedo in st.trajectories(n_frames, rng_motion):
-        yield st.render(phi, r, rng_frames, albedo)
+def _frame_indices(n_frames: object, frame_indices: Sequence[int] | None) -> list[int]:
+    if (n_frames is None) == (frame_indices is None):
+        raise InputError("give exactly one of n_frames (--frames) and frame_indices")
+    if frame_indices is None:
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or n_frames < 1:
+            raise InputError(f"n_frames (--frames) must be a positive integer, got {n_frames!r}")
+        return list(range(int(n_frames)))
+    idx = list(frame_indices)
+    if not idx or not all(
+        isinstance(i, int | np.integer) and not isinstance(i, bool) and i >= 0 for i in idx
+    ):
+        raise InputError(f"frame_indices must be non-negative integers, got {idx!r}")
+    if any(b <= a for a, b in itertools.pairwise(idx)):
+        raise InputError(f"frame_indices must be strictly increasing, got {idx!r}")
+    return [int(i) for i in idx]
+
+
+def _frames(st: _Scene, indices: list[int]) -> Iterator[np.ndarray]:
+    wanted = set(indices)
+    for n, (phi, r, albedo) in enumerate(st.trajectories(max(indices) + 1)):
+        if n in wanted:
+            yield st.render(phi, r, st.frame_rng(2, n), albedo)
 
 
 def truth_dataset(
