@@ -40,9 +40,10 @@ def _naive(x, y, a, alb, shape, sigma):
         c0, c1 = max(int(x0 - rch), 0), min(int(x0 + rch) + 1, w - 1)
         dy, dx = np.ogrid[r0 - y0 : r1 + 1 - y0, c0 - x0 : c1 + 1 - x0]
         d = np.sqrt(dx * dx + dy * dy)
-        m = 0.5 * special.erfc((d - ai) * inv)
+        m = 0.5 * (special.erfc((d - ai) * inv) - special.erfc((d + ai) * inv))
         u, v = dx / ai, dy / ai
-        shade = R.AMBIENT + R.DIFFUSE * (lx * u + ly * v + lz * (1 - u * u - v * v))
+        g = R.DIFFUSE * np.exp(-(u * u + v * v) * R.DOME_W)
+        shade = R.AMBIENT + g * (lz + lx * u + ly * v)
         sw2 = (R.SPEC_WIDTH * ai) ** 2 + sigma**2
         sp = R.SPEC_PEAK * np.exp(-((dx - hx * ai) ** 2 + (dy - hy * ai) ** 2) / (2 * sw2))
         cover[r0 : r1 + 1, c0 : c1 + 1] += m

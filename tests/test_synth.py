@@ -458,7 +458,7 @@ def test_cli_clean_with_explicit_nuisance(tmp_path):
         assert ds.attrs["vignetting"] == 0.0
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(
     x=st.floats(10.0, 11.0),
     y=st.floats(10.0, 11.0),

@@ -36,6 +36,7 @@ def splat_numba(
     ambient: float,
     diffuse: float,
     caustic_offset: float,
+    dome_w: float,
     edge_table: np.ndarray,
     zmax: float,
 ) -> None:  # pragma: no cover - compiled
@@ -45,6 +46,7 @@ def splat_numba(
     k_max = 2 * half.max() + 1
     gs_c = np.empty(k_max)
     gc_c = np.empty(k_max)
+    gu_c = np.empty(k_max)
     scale = (edge_table.size - 1) / (2.0 * zmax)
     for g in range(x.size):
         x0 = x[g]
@@ -77,6 +79,8 @@ def splat_numba(
             gs_c[col - c0] = math.exp(-ex * ex * sw)
             ex = dx - chx
             gc_c[col - c0] = math.exp(-ex * ex * cw)
+            ex = dx * inva
+            gu_c[col - c0] = math.exp(-ex * ex * dome_w)
         for row in range(r0, r1 + 1):
             dy = row - y0
             dy2 = dy * dy
@@ -90,6 +94,7 @@ def splat_numba(
             ey = dy - chy
             gc_r = ca * math.exp(-ey * ey * cw)
             v = dy * inva
+            gv_r = diffuse * math.exp(-v * v * dome_w)
             for col in range(ca0, ca1 + 1):
                 dx = col - x0
                 d2 = dx * dx + dy2
@@ -99,6 +104,7 @@ def splat_numba(
                 if sharp:
                     m = 1.0 if d < ai else 0.0
                 else:
+                    # m = (erfc((d - a) k) - erfc((d + a) k)) / 2: even in d, smooth at d = 0
                     z = (d - ai) * inv
                     if z <= -zmax:
                         m = 1.0
@@ -108,9 +114,14 @@ def splat_numba(
                         t = (z + zmax) * scale
                         i = int(t)
                         m = edge_table[i] + (t - i) * (edge_table[i + 1] - edge_table[i])
+                    z = (d + ai) * inv
+                    if z < zmax:
+                        t = (z + zmax) * scale
+                        i = int(t)
+                        m -= edge_table[i] + (t - i) * (edge_table[i + 1] - edge_table[i])
                 u = dx * inva
-                shade = ambient + diffuse * (lx * u + ly * v + lz * (1.0 - u * u - v * v))
                 k = col - c0
+                shade = ambient + gv_r * gu_c[k] * (lz + lx * u + ly * v)
                 cover[row, col] += m
                 body[row, col] += m * al * shade
                 spec[row, col] += gs_r * gs_c[k] + gc_r * gc_c[k]

@@ -3,11 +3,13 @@
 Each bead of radius a (px) centred at the float position (x0, y0) contributes, at a pixel centre
 (x, y) with d = |(x, y) - (x0, y0)|, u = (x - x0)/a, v = (y - y0)/a:
 
-- coverage ``m = erfc((d - a) / (sqrt(2) sigma)) / 2``: a disc blurred by a Gaussian of standard
-  deviation sigma = ``Look.blur_px`` (the edge of a disc convolved with the PSF), or ``d < a`` when
-  ``Look.sharp``;
-- body ``albedo * (AMBIENT + DIFFUSE * (Lx u + Ly v + Lz (1 - u^2 - v^2)))``, a polynomial dome lit
-  from the lamp direction L (smooth, so it adds no high frequencies);
+- coverage ``m = (erfc((d - a) / (sqrt(2) sigma)) - erfc((d + a) / (sqrt(2) sigma))) / 2``: the
+  edge of a disc blurred by a Gaussian of standard deviation sigma = ``Look.blur_px``, made even
+  in d so that it is smooth at the centre too (no cone tip when sigma is not small against a),
+  or ``d < a`` when ``Look.sharp``;
+- body ``albedo * (AMBIENT + DIFFUSE * g (Lz + Lx u + Ly v))`` with the Gaussian dome
+  ``g = exp(-(u^2 + v^2) / (2 w^2))``: a bead lit from the lamp direction L, smooth (no high
+  frequencies) and bounded outside the disc, so that the soft edge's tail carries no weight;
 - a specular highlight and a weaker refracted caustic: Gaussians at fixed offsets from the centre
   along the lamp direction (they translate with the grain but do not turn with it), their widths
   widened by the blur.
@@ -42,7 +44,9 @@ LAMP = _L / np.linalg.norm(_L)
 _H = LAMP + np.array([0.0, 0.0, 1.0])
 HALF = _H / np.linalg.norm(_H)  # half vector: where the specular normal points
 AMBIENT = 0.18
-DIFFUSE = 0.30
+DIFFUSE = 0.34
+DOME_WIDTH = 0.6  # the lit dome is a Gaussian of this width (in grain radii): smooth and bounded
+DOME_W = 1.0 / (2.0 * DOME_WIDTH**2)
 SPEC_PEAK = 0.55
 SPEC_WIDTH = 0.14  # in units of the grain radius
 CAUSTIC_PEAK = 0.10
@@ -165,6 +169,7 @@ def _shading_constants(sigma: float, sharp: bool) -> tuple[float | bool, ...]:
         AMBIENT,
         DIFFUSE,
         CAUSTIC_OFFSET,
+        DOME_W,
     )
 
 
@@ -217,14 +222,16 @@ def _splat_numpy(
         if sharp:
             m = (d < ai).astype(np.float64)
         else:
-            m = _edge((d - ai) * inv)
+            m = _edge((d - ai) * inv) - _edge((d + ai) * inv)
         inva = 1.0 / ai
         u = dx * inva
         v = dy * inva
-        shade = AMBIENT + DIFFUSE * (lx * u + ly * v + lz * (1.0 - u * u - v * v))
+        a2 = a[sl, None]
+        gu_c = np.exp(-((dxc / a2) ** 2) * DOME_W)
+        gv_r = DIFFUSE * np.exp(-((dyr / a2) ** 2) * DOME_W)
+        shade = AMBIENT + gv_r[g, ir] * gu_c[g, ic] * (lz + lx * u + ly * v)
         b = m * alb[gg] * shade
         # separable highlight Gaussians, as in the compiled kernel
-        a2 = a[sl, None]
         sw = 1.0 / (2.0 * spec_w2[sl, None])
         cw = 1.0 / (2.0 * caus_w2[sl, None])
         gs_c = np.exp(-((dxc - hx * a2) ** 2) * sw)
