@@ -527,3 +527,20 @@ def test_frame_indices_render_the_same_frames():
         render_frames(frame_indices=[3, 3], **kw)
     with pytest.raises(InputError, match="exactly one"):
         render_frames(n_frames=2, frame_indices=[1], **kw)
+
+
+def test_failure_while_writing_leaves_nothing(tmp_path, monkeypatch):
+    from shearzone.data_synthetic import _synth
+
+    calls = []
+
+    def broken(path, frame, fmt):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError("disk full")
+        cv2.imwrite(str(path), frame)
+
+    monkeypatch.setattr(_synth, "write_frame", broken)
+    with pytest.raises(OSError, match="disk full"):
+        synthesize(tmp_path / "o", n_frames=3, scene=SMALL, camera=SMALL_CAM)
+    assert list(tmp_path.iterdir()) == []

@@ -37,6 +37,16 @@ The nuisances, and the measurement difficulty each stands for
 - ``Camera.rotation_sense``: the surface turns clockwise on screen when the camera is mirrored.
 - ``Camera.bit_depth``, the image format: 8/16-bit PNG and TIFF, and lossy colour JPEG.
 
+Example
+-------
+>>> from shearzone.data_synthetic import Camera, ErfProfile, Look, Scene, synthesize
+>>> synthesize("run1", ErfProfile(R_s_mm=60, delta_mm=10, amplitude=0.03), n_frames=300,
+...            camera=Camera(size_px=(1000, 1000)), look=Look(glare=0.3), seed=1)  # doctest: +SKIP
+
+or on the command line ``shearzone synth run1 --amplitude 0.03 --frames 300 --glare 0.3``. For
+tests, :func:`render_frames` yields the frames as arrays (``frame_indices=[0, 300]`` renders a
+long-lag pair directly) and :func:`render_grains` renders beads at given float positions.
+
 Conventions: pixel (row i, column j) has its centre at (x = j, y = i); the axis ``center_px`` is
 in those coordinates. ``truth.nc`` holds the exact profile and ``omega0`` as the area-weighted mean
 of omega over r < 5 mm; ``R_s``/``delta`` of a tabulated profile follow the shear-rate convention
