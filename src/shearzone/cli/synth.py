@@ -28,7 +28,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--format",
         default="png",
-        choices=["png", "tif", "tiff", "jpg", "jpeg"],
+        choices=["png", "tif", "tiff", "jpg", "jpeg", "bmp"],
         help="frame file type (default png; JPEG is written as 8-bit colour)",
     )
     p.add_argument("--bit-depth", type=int, default=8, choices=[8, 16], help="bits per sample")

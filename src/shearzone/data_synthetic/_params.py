@@ -7,6 +7,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+
 from shearzone.errors import InputError
 
 
@@ -151,7 +153,7 @@ class Camera:
     def __post_init__(self) -> None:
         size = tuple(self.size_px)
         if len(size) != 2 or not all(
-            isinstance(v, int) and not isinstance(v, bool) and v > 0 for v in size
+            isinstance(v, int | np.integer) and not isinstance(v, bool) and v > 0 for v in size
         ):
             raise InputError(f"size_px (--size) must be two positive integers W H, got {size!r}")
         if min(size) < 16 or max(size) > 20000:

@@ -25,8 +25,8 @@ from ._params import Camera, Look, Scene
 from ._profiles import ErfProfile, Profile, TabulatedProfile, omega0_norm, profile_shape
 from ._render import Engine, finish, resolve_engine, splat
 
-ImageFormat = Literal["png", "tif", "tiff", "jpg", "jpeg"]
-FORMATS = ("png", "tif", "tiff", "jpg", "jpeg")
+ImageFormat = Literal["png", "tif", "tiff", "jpg", "jpeg", "bmp"]
+FORMATS = ("png", "tif", "tiff", "jpg", "jpeg", "bmp")
 
 # Grey levels of the scene (fractions of full scale, before lamp, contrast and noise).
 GAP_LEVEL = 0.08  # deep, shadowed gaps between top-layer beads
@@ -426,8 +426,8 @@ def synthesize(
         Parameter sets.
     seed : int
         The only source of randomness.
-    image_format : {"png", "tif", "tiff", "jpg", "jpeg"}
-        Frame file type; JPEG frames are 8-bit colour.
+    image_format : {"png", "tif", "tiff", "jpg", "jpeg", "bmp"}
+        Frame file type; JPEG frames are 8-bit colour, BMP 8-bit grey; PNG and TIFF 8 or 16 bit.
     calibration : bool
         Write ``center_px`` and ``mm_per_px`` to ``experiment.toml`` (False: PIV must find them
         from the wall; ``truth.nc`` has them anyway).
@@ -458,8 +458,8 @@ def synthesize(
     camera = camera or Camera()
     scene = scene or Scene()
     look = look or Look()
-    if fmt in ("jpg", "jpeg") and camera.bit_depth != 8:
-        raise InputError("--bit-depth 16 cannot be written as JPEG; use png or tiff")
+    if fmt in ("jpg", "jpeg", "bmp") and camera.bit_depth != 8:
+        raise InputError(f"--bit-depth 16 cannot be written as {fmt.upper()}; use png or tiff")
     profile = _check_profile(profile)
     frames = render_frames(
         profile, n_frames=n_frames, scene=scene, camera=camera, look=look, seed=seed, engine=engine
