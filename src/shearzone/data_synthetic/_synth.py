@@ -459,7 +459,8 @@ def synthesize(
     scene = scene or Scene()
     look = look or Look()
     if fmt in ("jpg", "jpeg", "bmp") and camera.bit_depth != 8:
-        raise InputError(f"--bit-depth 16 cannot be written as {fmt.upper()}; use png or tiff")
+        kind = "BMP" if fmt == "bmp" else "JPEG"
+        raise InputError(f"--bit-depth 16 cannot be written as {kind}; use png or tiff")
     profile = _check_profile(profile)
     frames = render_frames(
         profile, n_frames=n_frames, scene=scene, camera=camera, look=look, seed=seed, engine=engine
