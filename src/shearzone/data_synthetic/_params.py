@@ -201,7 +201,9 @@ class Look:
     ----------
     blur_px : float
         Standard deviation of the Gaussian optical blur (px), >= 0.3 unless `sharp`.
-        Below about 0.6 px sampled grain edges start to alias.
+        Below about 0.6 px sampled grain edges start to alias: the worst centroid error of a
+        4.5 px bead shifted by tenths of a pixel is 1e-5 px at 0.8 px blur, 1e-4 px at 0.6,
+        9e-4 px at 0.5, 5e-3 px at 0.4 and 2e-2 px at 0.3 (0.08 px for `sharp`).
     sharp : bool
         Render hard-edged grains point-sampled at pixel centres (no blur, aliased): the
         peak-locking test case.
