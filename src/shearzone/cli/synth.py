@@ -12,6 +12,18 @@ or a two-column text table r_mm omega_norm instead.
 """
 
 
+class _Formatter(argparse.RawDescriptionHelpFormatter):
+    """Keep the epilog's line breaks; show each option's default when it has one."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        shown = not (default is None or default is False or default is argparse.SUPPRESS)
+        if shown and action.option_strings and "default" not in text:
+            text += " (default: %(default)s)"
+        return text
+
+
 def add_parser(sub: argparse._SubParsersAction) -> None:
     """Register the ``synth`` subcommand."""
     p = sub.add_parser(
@@ -19,20 +31,25 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="write a synthetic camera frame folder (frames, experiment.toml, truth.nc)",
         description="Render synthetic top-view footage of rotating grains with known omega(r).",
         epilog=_EPILOG,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
+        formatter_class=_Formatter,
     )
     p.add_argument("outdir", metavar="OUTDIR", help="folder to create (absent or empty)")
     p.add_argument("--force", action="store_true", help="replace a non-empty OUTDIR")
-    p.add_argument("--frames", type=int, default=60, help="number of frames (default 60)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
+    p.add_argument("--frames", type=int, default=60, help="number of frames")
+    p.add_argument("--seed", type=int, default=0, help="random seed")
     p.add_argument(
         "--format",
         default="png",
         choices=["png", "tif", "tiff", "jpg", "jpeg", "bmp"],
-        help="frame file type (default png; JPEG is written as 8-bit colour)",
+        help="frame file type (JPEG is written as 8-bit colour)",
     )
     p.add_argument("--bit-depth", type=int, default=8, choices=[8, 16], help="bits per sample")
-    p.add_argument("--engine", default="auto", choices=["auto", "numba", "numpy"])
+    p.add_argument(
+        "--engine",
+        default="auto",
+        choices=["auto", "numba", "numpy"],
+        help="renderer (same images)",
+    )
     p.add_argument(
         "--no-calibration",
         action="store_true",
@@ -42,7 +59,12 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     g = p.add_argument_group("profile")
     g.add_argument("--R-s-mm", dest="R_s_mm", type=float, default=60.0, help="R_s (mm)")
     g.add_argument("--delta-mm", type=float, default=10.0, help="delta (mm)")
-    g.add_argument("--amplitude", type=float, default=1.0, help="A in [0, 1] (default 1)")
+    g.add_argument(
+        "--amplitude",
+        type=float,
+        default=1.0,
+        help="A in [0, 1] (1: rough bottom; a smooth one gives ~0.03)",
+    )
     g.add_argument(
         "--profile-file", metavar="PATH", help="tabulated profile: model.nc or text r_mm omega_norm"
     )
@@ -53,21 +75,31 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--fill-height-mm", type=float, default=20.25, help="H (mm)")
     g.add_argument("--pressure-ratio", type=float, default=0.0, help="P/P0 (recorded)")
     g.add_argument("--grain-diameter-mm", type=float, default=2.0, help="mean d (mm)")
-    g.add_argument("--polydispersity", type=float, default=0.15, help="d spread (default 0.15)")
-    g.add_argument("--packing-fraction", type=float, default=0.80)
+    g.add_argument(
+        "--polydispersity", type=float, default=0.15, help="diameters uniform in d (1 +- this)"
+    )
+    g.add_argument(
+        "--packing-fraction", type=float, default=0.80, help="summed disc area / cell area"
+    )
     g.add_argument("--omega-drive", type=float, default=0.13, help="Omega (rad/s)")
     g.add_argument("--wall-width-mm", type=float, default=6.0, help="visible rim width (mm)")
     g.add_argument(
         "--rearrangement",
         type=float,
         default=0.0,
-        help="re-placement probability per unit local shear strain (default 0: off)",
+        help="re-placement probability per unit local shear strain (0: off; 1 decorrelates "
+        "the paper's shear zone in about 2 s)",
     )
 
     g = p.add_argument_group("camera")
-    g.add_argument("--size", nargs=2, type=int, metavar=("W", "H"), default=[1000, 1000])
     g.add_argument(
-        "--mm-per-px", type=float, default=None, help="scale (default: R + 10%% fits the frame)"
+        "--size", nargs=2, type=int, metavar=("W", "H"), default=[1000, 1000], help="frame (px)"
+    )
+    g.add_argument(
+        "--mm-per-px",
+        type=float,
+        default=None,
+        help="scale (default: R plus a 10%% wall ring just fits the frame)",
     )
     g.add_argument(
         "--center-px",
@@ -84,11 +116,36 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     g.add_argument("--blur-px", type=float, default=0.8, help="optical blur sigma (px)")
     g.add_argument("--sharp", action="store_true", help="hard-edged aliased grains, no blur")
     g.add_argument("--contrast", type=float, default=1.0, help="contrast factor (< 1: low)")
-    g.add_argument("--illumination-gradient", type=float, default=None, help="default 0.15")
-    g.add_argument("--vignetting", type=float, default=None, help="default 0.2")
-    g.add_argument("--flicker", type=float, default=None, help="relative, default 0.01")
-    g.add_argument("--read-noise", type=float, default=None, help="of full scale, default 0.008")
-    g.add_argument("--shot-noise", type=float, default=None, help="default 0.0002")
+    g.add_argument(
+        "--illumination-gradient",
+        type=float,
+        default=None,
+        help="relative lamp change centre to edge (default: 0.15)",
+    )
+    g.add_argument(
+        "--vignetting",
+        type=float,
+        default=None,
+        help="relative darkening at the corners (default: 0.2)",
+    )
+    g.add_argument(
+        "--flicker",
+        type=float,
+        default=None,
+        help="rms relative brightness change a frame (default: 0.01)",
+    )
+    g.add_argument(
+        "--read-noise",
+        type=float,
+        default=None,
+        help="rms, fraction of full scale (default: 0.008)",
+    )
+    g.add_argument(
+        "--shot-noise",
+        type=float,
+        default=None,
+        help="variance per unit intensity (default: 0.0002)",
+    )
     g.add_argument("--glare", type=float, default=0.0, help="top-plate glare peak (0: none)")
     g.add_argument(
         "--clean",
