@@ -366,6 +366,8 @@ def truth_dataset(
         "rotation_sense_on_screen": camera.rotation_sense,
         "shape_convention": "R_s at the peak of s=-d(omega/Omega)/dr, delta=sqrt(2 var_s(r)); "
         "exact erf parameters for an erf profile",
+        "frame_time_convention": "frame n (file frame_<n>) is at t = n / fps",
+        "pixel_convention": "pixel (row i, column j) has its centre at (x=j, y=i)",
         "frame_width_px": camera.size_px[0],
         "frame_height_px": camera.size_px[1],
         "bit_depth": camera.bit_depth,
