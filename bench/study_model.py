@@ -6,6 +6,8 @@
    at mu_rel = 1, 0.3, 0.1, changing one modelling choice at a time from a baseline (uniform P(mu)
    on [0, 1), K = 2, d = 2 mm, renewal of the band's sites, mu_rel on moves along the bottom, exact
    edge integral), and the mu_rel at which omega0 reaches 0.03 (a smooth bottom in the paper).
+3. Across the bottom-slide threshold (H = 0.27 and 0.6 R_c, two renewal rules): erf amplitude A,
+   R_s, delta and omega0 against mu_rel.
 
 Usage: ``python bench/study_model.py [--quick]``; writes bench/results/study_model.json and prints
 Markdown tables.
@@ -161,6 +163,38 @@ def fluct_study(quick: bool) -> list[dict]:
     return rows
 
 
+def threshold_study(quick: bool) -> list[dict]:
+    """omega0, erf amplitude A, R_s and delta across the slide threshold, two renewal rules."""
+    bands = 4000 if quick else 12_000
+    scans = {
+        (20.25, "path"): (1.0, 0.6, 0.5, 0.45, 0.42, 0.4),
+        (20.25, "neighbours"): (1.0, 0.5, 0.3, 0.2, 0.15, 0.1),
+        (45.0, "path"): (1.0, 0.9, 0.85, 0.82, 0.8),
+        (45.0, "neighbours"): (1.0, 0.5, 0.3, 0.2),
+    }
+    rows = []
+    for (h, ren), mus in scans.items():
+        for mu_rel in mus:
+            p = ModelParameters(fill_height_mm=h, stencil=2, mu_rel=mu_rel)
+            f = FluctuationParameters(bands=bands, burn_in=1000, seed=3, renewal=ren)
+            r = fluctuating_band(p, f)
+            a, rs, dl = erf_fit(r.lattice.r_mm, r.omega_norm)
+            rows.append(
+                {
+                    "H/R_c": round(h / RC, 2),
+                    "renewal": ren,
+                    "mu_rel": mu_rel,
+                    "erf A": a,
+                    "erf R_s mm": rs,
+                    "erf delta mm": dl,
+                    "omega0": r.omega0_norm,
+                    "closed": r.closed_fraction,
+                    "tau_omega0": r.tau_omega0,
+                }
+            )
+    return rows
+
+
 def main(quick: bool = False) -> str:
     narrow, trans = narrow_study(quick)
     cont = continuum_band(0.27)
@@ -169,12 +203,15 @@ def main(quick: bool = False) -> str:
     keys = ["variant", "mu_rel", "R_s (mean r_end) mm", "sd r_end mm", "erf delta mm", "omega0",
             "omega0_err", "closed"]  # fmt: skip
     fl = [{k: r.get(k, "") for k in keys} for r in fl]
-    save("study_model", narrow + trans + fl)
+    th = threshold_study(quick)
+    crit2 = 3 * continuum_band(0.6).energies["open"] / 0.6
+    note2 = f"Deterministic slide threshold at H = 0.6 R_c: mu_rel* = {crit2:.3f}."
+    save("study_model", narrow + trans + fl + th)
     note = (
         f"Deterministic slide threshold at H = 0.27 R_c: mu_rel* = 3 E_open / H = {crit:.3f} "
         f"(narrow band r_end = {cont.r_end * RC:.1f} mm)."
     )
-    return "\n\n".join([markdown(narrow), markdown(trans), note, markdown(fl)])
+    return "\n\n".join([markdown(narrow), markdown(trans), note, markdown(fl), note2, markdown(th)])
 
 
 if __name__ == "__main__":

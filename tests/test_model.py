@@ -322,9 +322,22 @@ def test_cli_narrow(tmp_path):
         assert int(ds.closed) == 0 and 60 < float(ds.surface_radius_mm) < 76
 
 
+def test_cli_tabulated_distribution(tmp_path):
+    table = tmp_path / "pmu.txt"
+    table.write_text("# edge weight\n0.0 1\n0.5 3\n2.0\n")
+    out = tmp_path / "model.nc"
+    argv = ["model", "-o", str(out), "--bands", "500", "--burn-in", "50", "--mu-table", str(table)]
+    assert main([*argv, "--stencil", "2", "--renewal", "neighbours", "--chains", "2"]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["distribution"].startswith("tabulated")
+        assert ds.attrs["renewal"] == "neighbours"
+
+
 @pytest.mark.parametrize(
     "extra",
     [
+        ["--workers", "-1"],
+        ["--mu-table", "/nonexistent/pmu.txt"],
         ["--fill-height-mm", "0"],
         ["--fill-height-mm", "120"],
         ["--grain-diameter-mm", "15"],

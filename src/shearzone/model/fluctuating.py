@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from shearzone._progress import Progress
+from shearzone.errors import InputError
 
 from . import _kernels
 from ._stats import integrated_autocorr_time, mean_and_error, means_and_errors
@@ -224,6 +225,8 @@ def fluctuating_band(
     FluctuatingBand
     """
     check_engine(engine)
+    if workers is not None and (isinstance(workers, bool) or int(workers) < 1):
+        raise InputError(f"workers must be a positive integer, got {workers!r}")
     fluct = fluct if fluct is not None else FluctuationParameters()
     lat = Lattice.build(params)
     c = fluct.chains

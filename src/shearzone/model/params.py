@@ -14,9 +14,10 @@ import numpy as np
 
 from shearzone.errors import InputError
 
-#: Default stencil range K (offsets |di|, |dj| <= K with gcd 1); chosen from the convergence study
-#: in ``bench/study_model.py``: K = 3 brings the narrow band within 0.005 R_c of the continuum
-#: solution on fine lattices, K = 1 and 2 do not (lattice metric error 8 % and 2.7 %).
+#: Default stencil range K (offsets |di|, |dj| <= K with gcd 1), from the convergence study in
+#: ``bench/study_model.py``: K = 3 is the smallest K that brings the narrow band within 0.01 R_c of
+#: the continuum solution for every H/R_c in 0.1..0.7 at d <= R_c / 200 (max error 0.009; K = 2:
+#: 0.029, K = 1: 0.10, locked to the vertical; K = 5: 0.005 at 2.5 times the cost per band).
 DEFAULT_STENCIL = 3
 
 #: Fewest lattice sites allowed between the axis and the split.
