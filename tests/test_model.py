@@ -322,6 +322,11 @@ def test_cli_narrow(tmp_path):
         assert int(ds.closed) == 0 and 60 < float(ds.surface_radius_mm) < 76
 
 
+def test_cli_missing_output(capsys):
+    assert main(["model", "--narrow"]) == 2
+    assert "-o/--output is required" in capsys.readouterr().err
+
+
 def test_cli_tabulated_distribution(tmp_path):
     table = tmp_path / "pmu.txt"
     table.write_text("# edge weight\n0.0 1\n0.5 3\n2.0\n")

@@ -15,7 +15,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         description="Solve the variational shear-band model on the (r, h) lattice and write "
         "model.nc: the fluctuating band by default, the deterministic band with --narrow.",
     )
-    p.add_argument("-o", "--output", required=True, help="output netCDF file (model.nc)")
+    # not required=True: argparse would report a missing -o before an unknown option
+    p.add_argument("-o", "--output", default=None, help="output netCDF file (model.nc; required)")
     g = p.add_argument_group("cell and layer")
     g.add_argument("--fill-height-mm", type=float, default=20.0, help="H (default 20)")
     g.add_argument("--cell-radius-mm", type=float, default=100.0, help="R (default 100)")
@@ -78,8 +79,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
 
 
 def _handler(args: argparse.Namespace) -> int:
+    from shearzone.errors import InputError
     from shearzone.model import run_model
 
+    if args.output is None:
+        raise InputError("-o/--output is required")
     run_model(
         args.output,
         fill_height_mm=args.fill_height_mm,
