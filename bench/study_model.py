@@ -139,6 +139,11 @@ def fluct_study(quick: bool) -> list[dict]:
             ),
         ),
         ("renewal: +8 neighbours", base, replace(fb, renewal="neighbours")),
+        (
+            "renewal +8 & exponential(1)",
+            base,
+            replace(fb, renewal="neighbours", distribution=StrengthDistribution("exponential")),
+        ),
         ("bottom: mu_rel on sites", replace(base, boundary_rule="site"), fb),
         ("edge: trapezoid", replace(base, edge_rule="trapezoid"), fb),
         ("K=1", replace(base, stencil=1), fb),
@@ -149,7 +154,7 @@ def fluct_study(quick: bool) -> list[dict]:
         ("d=4 mm", replace(base, grain_diameter_mm=4.0), fb),
     ]
     if quick:
-        variants = variants[:3] + variants[6:8]
+        variants = variants[:3] + variants[6:9]
     rows = []
     for name, p, f in variants:
         for mu_rel in (1.0, 0.3, 0.1):
