@@ -261,7 +261,7 @@ def test_shallow_rough_bottom_gives_error_function():
     x, y = r.lattice.r_mm, r.omega_norm
     (a, rs, delta), _ = curve_fit(erf_profile, x, y, p0=(1.0, 70.0, 3.0))
     resid = np.sqrt(np.mean((y - erf_profile(x, a, rs, delta)) ** 2))
-    assert resid < 0.02  # measured 0.006
+    assert resid < 0.02  # measured: rms 0.0024, max 0.018 (A = 1.000, R_s = 70.7, delta = 1.2 mm)
     assert a == pytest.approx(1.0, abs=0.02)
     assert 60 < rs < 75 and 0.5 < delta < 10
 
