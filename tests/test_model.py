@@ -261,7 +261,7 @@ def test_shallow_rough_bottom_gives_error_function():
     x, y = r.lattice.r_mm, r.omega_norm
     (a, rs, delta), _ = curve_fit(erf_profile, x, y, p0=(1.0, 70.0, 3.0))
     resid = np.sqrt(np.mean((y - erf_profile(x, a, rs, delta)) ** 2))
-    assert resid < 0.02  # measured 0.006
+    assert resid < 0.02  # measured: rms 0.0024, max 0.018 (A = 1.000, R_s = 70.7, delta = 1.2 mm)
     assert a == pytest.approx(1.0, abs=0.02)
     assert 60 < rs < 75 and 0.5 < delta < 10
 
@@ -322,9 +322,27 @@ def test_cli_narrow(tmp_path):
         assert int(ds.closed) == 0 and 60 < float(ds.surface_radius_mm) < 76
 
 
+def test_cli_missing_output(capsys):
+    assert main(["model", "--narrow"]) == 2
+    assert "-o/--output is required" in capsys.readouterr().err
+
+
+def test_cli_tabulated_distribution(tmp_path):
+    table = tmp_path / "pmu.txt"
+    table.write_text("# edge weight\n0.0 1\n0.5 3\n2.0\n")
+    out = tmp_path / "model.nc"
+    argv = ["model", "-o", str(out), "--bands", "500", "--burn-in", "50", "--mu-table", str(table)]
+    assert main([*argv, "--stencil", "2", "--renewal", "neighbours", "--chains", "2"]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["distribution"].startswith("tabulated")
+        assert ds.attrs["renewal"] == "neighbours"
+
+
 @pytest.mark.parametrize(
     "extra",
     [
+        ["--workers", "-1"],
+        ["--mu-table", "/nonexistent/pmu.txt"],
         ["--fill-height-mm", "0"],
         ["--fill-height-mm", "120"],
         ["--grain-diameter-mm", "15"],
