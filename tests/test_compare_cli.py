@@ -112,3 +112,17 @@ def test_speed_accuracy_chart_shows_failures(tmp_path):
     assert fig.axes[0].get_legend() is not None  # the failure is labelled, not dropped
     path = save_figure(fig, tmp_path / "c.png")
     assert path.stat().st_size > 1000
+
+
+def test_model_inputs_get_the_mu_rel_figure(tmp_path, capsys):
+    """compare on model.nc files over mu_rel draws R_s and delta against mu_rel (paper Fig. 5)."""
+    paths = [
+        _model(tmp_path / f"m{i}.nc", H=20.0, mu=mu, R_s=60.0 + 2.0 * i)
+        for i, mu in enumerate([0.1, 0.3, 1.0])
+    ]
+    figs = tmp_path / "figs"
+    assert main(["compare", *map(str, paths), "--json", "--figures", str(figs)]) == 0
+    rows = json.loads(capsys.readouterr().out)
+    assert [r["mu_rel"] for r in rows] == [0.1, 0.3, 1.0]
+    assert (figs / "zone_vs_mu_rel.png").stat().st_size > 1000
+    assert not (figs / "zone_vs_grain_diameter_mm.png").exists()  # d did not vary

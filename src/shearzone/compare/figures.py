@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import xarray as xr
 from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
 
 from .profile import erf_profile, fit_erf
 
@@ -25,6 +26,7 @@ __all__ = [
     "plot_profiles",
     "plot_speed_accuracy",
     "plot_zone_trends",
+    "plot_zone_vs",
     "save_figure",
 ]
 
@@ -111,6 +113,56 @@ def plot_zone_trends(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: floa
     a2.set_ylabel(r"$\delta/R_c$")
     for ax in (a1, a2):
         ax.set_xlabel(r"$H/R_c$")
+        ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def plot_zone_vs(
+    rows: Sequence[Mapping[str, Any]],
+    key: str,
+    *,
+    split_radius_mm: float = 75.0,
+    log_x: bool = True,
+) -> Figure:
+    """R_s/R_c and delta/R_c against a row key, one line per (H, P) (the paper's Figs. 5, 6).
+
+    Parameters
+    ----------
+    rows : sequence of mappings
+        Rows of :func:`~shearzone.compare.summary.zone_summary`.
+    key : str
+        The x quantity, e.g. ``"mu_rel"`` (Fig. 5) or ``"grain_diameter_mm"`` (Fig. 6, drawn as
+        d/R_c).
+    """
+    fig = Figure(figsize=(9, 3.5))
+    a1, a2 = fig.subplots(1, 2)
+    groups: dict[tuple[float, float], list[Mapping[str, Any]]] = {}
+    for row in rows:
+        hp = (float(row["fill_height_mm"]), float(row.get("pressure_ratio", 0.0) or 0.0))
+        groups.setdefault(hp, []).append(row)
+    scale = split_radius_mm if key.endswith("_mm") else 1.0
+    for i, ((h, p), group) in enumerate(sorted(groups.items())):
+        group = sorted(group, key=lambda r: float(r[key]))
+        x = np.array([float(r[key]) for r in group]) / scale
+        for ax, name in ((a1, "R_s_mm"), (a2, "delta_mm")):
+            y = np.array([float(r[name]) for r in group]) / split_radius_mm
+            e = np.array([float(r.get(name.replace("_mm", "_err_mm"), np.nan)) for r in group])
+            ax.errorbar(
+                x,
+                y,
+                yerr=np.where(np.isfinite(e), e / split_radius_mm, 0),
+                fmt="o-",
+                color=f"C{i}",
+                label=f"H/R_c={h / split_radius_mm:.2f}, P/P0={p:g}",
+            )
+    xlabel = f"{key.removesuffix('_mm')}/R_c" if key.endswith("_mm") else key
+    for ax, ylab in ((a1, r"$R_s/R_c$"), (a2, r"$\delta/R_c$")):
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel(ylab)
+        if log_x:
+            ax.set_xscale("log")
+            ax.xaxis.set_minor_formatter(NullFormatter())  # minor labels overlap on a decade
         ax.legend(fontsize=7)
     fig.tight_layout()
     return fig

@@ -12,7 +12,7 @@ from typing import Any
 
 from shearzone.errors import InputError
 
-from .figures import plot_omega0, plot_profiles, plot_zone_trends, save_figure
+from .figures import plot_omega0, plot_profiles, plot_zone_trends, plot_zone_vs, save_figure
 from .summary import load_profile, match_models, zone_summary
 
 __all__ = ["run_compare", "write_table"]
@@ -50,7 +50,8 @@ def run_compare(
         to fit mu_rel for it.
     figures_dir : path-like, optional
         Folder (created) for ``profiles.png``, and with two or more rows ``zone_trends.png``
-        and ``omega0.png``.
+        and ``omega0.png``; when the inputs are model profiles differing in mu_rel or d, also
+        ``zone_vs_mu_rel.png`` / ``zone_vs_grain_diameter_mm.png`` (the paper's Figs. 5, 6).
     table : path-like, optional
         CSV file for the rows.
 
@@ -76,6 +77,11 @@ def run_compare(
             rc = float(measured[0].attrs.get("split_radius_mm", 75.0))
             save_figure(plot_zone_trends(rows, split_radius_mm=rc), out / "zone_trends.png")
             save_figure(plot_omega0(rows, split_radius_mm=rc), out / "omega0.png")
+            for key in ("mu_rel", "grain_diameter_mm"):  # model inputs: the paper's Figs 5, 6
+                values = {r[key] for r in rows if r[key] == r[key]}
+                if len(values) >= 2:
+                    fig = plot_zone_vs(rows, key, split_radius_mm=rc)
+                    save_figure(fig, out / f"zone_vs_{key}.png")
     if table is not None:
         write_table(rows, table)
     return rows

@@ -84,7 +84,8 @@ def zone_summary(
     dict
         ``source, fill_height_mm, pressure_ratio, R_s_mm, R_s_err_mm, delta_mm, delta_err_mm,
         R_s_mm_erf, R_s_err_mm_erf, delta_mm_erf, delta_err_mm_erf, erf_residual_rms,
-        omega0_norm, omega0_norm_err, valid_fraction, mu_rel_fit, mu_rel_fit_err,
+        omega0_norm, omega0_norm_err, valid_fraction, mu_rel, grain_diameter_mm (the
+        profile's own attributes), mu_rel_fit, mu_rel_fit_err,
         mu_rel_fit_reduced_chi2, mu_rel_fit_note`` (mm, 1). A reduced chi2 far above one says
         the model's profile shape does not match the measured one at any mu_rel. Missing
         quantities are NaN, never a guess.
@@ -121,6 +122,9 @@ def zone_summary(
         "omega0_norm": o0,
         "omega0_norm_err": o0e,
         "valid_fraction": float(np.mean(valid.astype(bool))) if valid.size else math.nan,
+        # Model parameters, where the profile is a model's (NaN for a measurement).
+        "mu_rel": _attr(ds, "mu_rel"),
+        "grain_diameter_mm": _attr(ds, "grain_diameter_mm"),
     }
     same = match_models(ds, models)
     if len(same) >= 3:
