@@ -94,16 +94,26 @@ def plot_profiles(
     return fig
 
 
+def _by_pressure(
+    rows: Sequence[Mapping[str, Any]], split_radius_mm: float
+) -> list[tuple[float, list[Mapping[str, Any]], np.ndarray]]:
+    """Rows grouped by pressure ratio, each group sorted by H, with its H/R_c values."""
+    by_p: dict[float, list[Mapping[str, Any]]] = {}
+    for row in rows:
+        by_p.setdefault(round(float(row.get("pressure_ratio", 0.0) or 0.0), 3), []).append(row)
+    out = []
+    for p, group in sorted(by_p.items()):
+        group = sorted(group, key=lambda r: float(r["fill_height_mm"]))
+        h = np.array([float(r["fill_height_mm"]) for r in group]) / split_radius_mm
+        out.append((p, group, h))
+    return out
+
+
 def plot_zone_trends(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: float = 75.0) -> Figure:
     """R_s/R_c and delta/R_c against H/R_c, one line per pressure ratio (the paper's Fig. 4)."""
     fig = Figure(figsize=(9, 3.5))
     a1, a2 = fig.subplots(1, 2)
-    by_p: dict[float, list[Mapping[str, Any]]] = {}
-    for row in rows:
-        by_p.setdefault(round(float(row.get("pressure_ratio", 0.0) or 0.0), 3), []).append(row)
-    for i, (p, group) in enumerate(sorted(by_p.items())):
-        group = sorted(group, key=lambda r: float(r["fill_height_mm"]))
-        h = np.array([float(r["fill_height_mm"]) for r in group]) / split_radius_mm
+    for i, (p, group, h) in enumerate(_by_pressure(rows, split_radius_mm)):
         for ax, key in ((a1, "R_s_mm"), (a2, "delta_mm")):
             y = np.array([float(r[key]) for r in group]) / split_radius_mm
             ax.plot(h, y, "o-", color=f"C{i}", label=f"P/P0={p:g} (shear rate)")
@@ -172,12 +182,7 @@ def plot_omega0(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: float = 7
     """omega0/Omega against H/R_c, log axis, one line per pressure ratio (the paper's Fig. 3)."""
     fig = Figure(figsize=(5, 3.5))
     ax = fig.subplots()
-    by_p: dict[float, list[Mapping[str, Any]]] = {}
-    for row in rows:
-        by_p.setdefault(round(float(row.get("pressure_ratio", 0.0) or 0.0), 3), []).append(row)
-    for i, (p, group) in enumerate(sorted(by_p.items())):
-        group = sorted(group, key=lambda r: float(r["fill_height_mm"]))
-        h = np.array([float(r["fill_height_mm"]) for r in group]) / split_radius_mm
+    for i, (p, group, h) in enumerate(_by_pressure(rows, split_radius_mm)):
         y = np.array([float(r["omega0_norm"]) for r in group])
         e = np.array([float(r.get("omega0_norm_err", math.nan)) for r in group])
         pos = y > 0
