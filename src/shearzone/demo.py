@@ -86,7 +86,9 @@ DEMO_EXPERIMENTS: tuple[DemoExperiment, ...] = (
     _rough("rough_H25", 24.75),
     DemoExperiment("smooth_H20", 20.25, R_s_mm=60.0, delta_mm=8.0, amplitude=0.03, n_frames=240),
 )
-MU_REL_GRID: tuple[float, ...] = (0.25, 0.5, 1.0, 2.0, 4.0)
+# Dense near 0.4, where the model's surface flow collapses as the band starts to slide along the
+# bottom (the deterministic threshold 3 E_open / H is 0.40 at H/R_c = 0.27).
+MU_REL_GRID: tuple[float, ...] = (0.25, 0.35, 0.4, 0.45, 0.5, 1.0, 2.0, 4.0)
 
 
 def run_demo(

@@ -20,7 +20,11 @@ from scipy.optimize import brentq, minimize_scalar
 
 from shearzone.errors import InputError
 
-__all__ = ["MuRelFit", "fit_mu_rel", "profile_chi2"]
+__all__ = ["POOR_FIT_REDUCED_CHI2", "MuRelFit", "fit_mu_rel", "profile_chi2"]
+
+# Above this chi2 per degree of freedom the note says the fit is poor (the value is still given,
+# with its error widened: the paper itself tunes mu_rel to "satisfactorily capture" profiles).
+POOR_FIT_REDUCED_CHI2 = 10.0
 
 
 @dataclass(frozen=True)
@@ -42,7 +46,8 @@ class MuRelFit:
     chi2 : tuple of float
         chi2 at each grid value.
     note : str
-        Empty, or why there is no fit.
+        Empty, why there is no fit, or that the fit is poor (reduced chi2 above
+        ``POOR_FIT_REDUCED_CHI2``).
     """
 
     mu_rel: float
@@ -184,4 +189,10 @@ def fit_mu_rel(
         flat = [f"{mus[k - 1]:g}", f"{mus[k + 1]:g}"][0 if math.isnan(sides[0]) else 1]
         note = f"chi2 is flat toward mu_rel = {flat}: the profile does not determine mu_rel"
         return MuRelFit(math.nan, math.nan, red, grid, chis, note)
-    return MuRelFit(mu, mu * 0.5 * (sides[0] + sides[1]), red, grid, chis, "")
+    note = ""
+    if red > POOR_FIT_REDUCED_CHI2:
+        note = (
+            f"poor fit (chi2/dof = {red:.3g}): no mu_rel makes the model's profile shape the "
+            "measured one; the error is scaled by sqrt(chi2/dof)"
+        )
+    return MuRelFit(mu, mu * 0.5 * (sides[0] + sides[1]), red, grid, chis, note)
