@@ -54,18 +54,29 @@ def _label(ds: xr.Dataset) -> str:
 def plot_profiles(
     measured: Sequence[xr.Dataset],
     *,
-    models: Sequence[xr.Dataset] = (),
+    models: Sequence[xr.Dataset | None] = (),
     title: str = "",
 ) -> Figure:
-    """omega/Omega against r: measured rings with error bars and their erf fit, model lines.
+    """omega/Omega against r, one panel per measured profile (like the paper's Fig. 2).
 
-    Like the paper's Fig. 2: symbols are measurements (invalid rings left out), dashed lines the
-    error-function fits, solid lines model profiles.
+    Each panel has its own scale (a smooth-bottom profile turns at a few percent of Omega):
+    the measured rings with their errors (invalid rings left out), the error-function fit
+    (dashed), and the model profile given for it (solid), if any.
+
+    Parameters
+    ----------
+    measured : sequence of xarray.Dataset
+        piv.nc-like profiles.
+    models : sequence of (xarray.Dataset or None)
+        For each measured profile the model profile to draw beside it (e.g. the best fit).
     """
-    fig = Figure(figsize=(6, 4))
-    ax = fig.subplots()
+    n = len(measured)
+    cols = min(n, 2)
+    rows_n = (n + cols - 1) // cols
+    fig = Figure(figsize=(5.5 * cols, 3.4 * rows_n))
+    axes = np.atleast_1d(fig.subplots(rows_n, cols, squeeze=False)).ravel()
     for i, ds in enumerate(measured):
-        color = f"C{i % 10}"
+        ax = axes[i]
         r = np.asarray(ds["r"], float)
         w = np.asarray(ds["omega_norm"], float)
         ok = np.isfinite(w)
@@ -74,23 +85,41 @@ def plot_profiles(
         err = None
         if "omega_err" in ds and "omega_drive" in ds.attrs:
             err = np.asarray(ds["omega_err"], float)[ok] / abs(float(ds.attrs["omega_drive"]))
-        ax.errorbar(r[ok], w[ok], yerr=err, fmt="o", ms=2.5, color=color, label=_label(ds))
+        ax.errorbar(r[ok], w[ok], yerr=err, fmt="o", ms=2.0, color="C0", label="measured")
         fit = fit_erf(r, w, valid=ok)
         if math.isfinite(fit.R_s_mm):
             rr = np.linspace(r.min(), r.max(), 400)
-            ax.plot(rr, erf_profile(rr, fit.R_s_mm, fit.delta_mm, fit.amplitude), "--", c=color)
-    for j, m in enumerate(models):
-        ax.plot(
-            np.asarray(m["r"]),
-            np.asarray(m["omega_norm"]),
-            "-",
-            color=f"C{(j + len(measured)) % 10}",
-            label=f"model mu_rel={float(m.attrs.get('mu_rel', math.nan)):.3g}",
-        )
-    ax.set_xlabel("r (mm)")
-    ax.set_ylabel(r"$\omega/\Omega$")
-    ax.set_title(title)
-    ax.legend(fontsize=7)
+            ax.plot(
+                rr,
+                erf_profile(rr, fit.R_s_mm, fit.delta_mm, fit.amplitude),
+                "--",
+                c="C1",
+                label=f"erf fit: R_s={fit.R_s_mm:.1f}, delta={fit.delta_mm:.1f} mm",
+            )
+        model = models[i] if i < len(models) else None
+        if model is not None:
+            ax.plot(
+                np.asarray(model["r"]),
+                np.asarray(model["omega_norm"]),
+                "-",
+                c="C2",
+                label=f"model, mu_rel={float(model.attrs.get('mu_rel', math.nan)):.3g}",
+            )
+        # Scale to the rings outside 5 mm: the few-pixel rings at the axis scatter widely.
+        outer = ok & (r >= 5.0)
+        if outer.any():
+            lo, hi = float(np.min(w[outer])), float(np.max(w[outer]))
+            pad = 0.08 * max(hi - lo, 1e-6)
+            ax.set_ylim(lo - pad, hi + pad)
+        ax.set_title(_label(ds), fontsize=9)
+        ax.set_xlabel("r (mm)")
+        ax.set_ylabel(r"$\omega/\Omega$")
+        ax.legend(fontsize=7)
+    for ax in axes[n:]:
+        ax.set_visible(False)
+    if title:
+        fig.suptitle(title)
+    fig.tight_layout()
     return fig
 
 

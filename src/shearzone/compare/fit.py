@@ -20,7 +20,13 @@ from scipy.optimize import brentq, minimize_scalar
 
 from shearzone.errors import InputError
 
-__all__ = ["POOR_FIT_REDUCED_CHI2", "MuRelFit", "fit_mu_rel", "profile_chi2"]
+__all__ = [
+    "POOR_FIT_REDUCED_CHI2",
+    "MuRelFit",
+    "fit_mu_rel",
+    "interpolate_models",
+    "profile_chi2",
+]
 
 # Above this chi2 per degree of freedom the note says the fit is poor (the value is still given,
 # with its error widened: the paper itself tunes mu_rel to "satisfactorily capture" profiles).
@@ -105,6 +111,47 @@ def profile_chi2(
     return chi2, int(ok.sum())
 
 
+def interpolate_models(models: Sequence[xr.Dataset], mu_rel: float) -> xr.Dataset:
+    """The model profile at `mu_rel`, interpolated linearly in ln(mu_rel) between grid profiles.
+
+    Parameters
+    ----------
+    models : sequence of xarray.Dataset
+        Model profiles (``omega_norm(r)``, ``omega_norm_err(r)``, attribute ``mu_rel``) at
+        distinct mu_rel values, in any order.
+    mu_rel : float
+        Within the range of the grid.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``omega_norm(r)`` and ``omega_norm_err(r)`` on the r grid of the lower neighbour, with
+        the attribute ``mu_rel``.
+    """
+    ordered = sorted(models, key=lambda m: float(m.attrs["mu_rel"]))
+    xs = np.log([float(m.attrs["mu_rel"]) for m in ordered])
+    x = math.log(mu_rel)
+    if not xs[0] - 1e-12 <= x <= xs[-1] + 1e-12:
+        raise InputError(f"mu_rel = {mu_rel:g} is outside the model grid")
+    j = min(max(int(np.searchsorted(xs, x, side="right")) - 1, 0), len(xs) - 2)
+    t = (x - xs[j]) / (xs[j + 1] - xs[j])
+    a, b = ordered[j], ordered[j + 1]
+    r = np.asarray(a["r"], float)
+
+    def at(ds: xr.Dataset, values: np.ndarray) -> np.ndarray:
+        return np.interp(r, np.asarray(ds["r"], float), values)
+
+    w = (1 - t) * at(a, np.asarray(a["omega_norm"], float)) + t * at(
+        b, np.asarray(b["omega_norm"], float)
+    )
+    e = (1 - t) * at(a, _omega_norm_err(a)) + t * at(b, _omega_norm_err(b))
+    return xr.Dataset(
+        {"omega_norm": ("r", w), "omega_norm_err": ("r", e)},
+        coords={"r": r},
+        attrs={"mu_rel": mu_rel},
+    )
+
+
 def fit_mu_rel(
     measured: xr.Dataset,
     models: Sequence[xr.Dataset],
@@ -152,20 +199,10 @@ def fit_mu_rel(
     xs = np.log(mus)
     lo, hi = xs[k - 1], xs[k + 1]
 
+    ordered = [models[i] for i in order]
+
     def profile(x: float) -> xr.Dataset:
-        j = min(int(np.searchsorted(xs, x, side="right")) - 1, len(xs) - 2)
-        t = (x - xs[j]) / (xs[j + 1] - xs[j])
-        a, b = models[order[j]], models[order[j + 1]]
-        r = np.asarray(a["r"], float)
-
-        def at(ds: xr.Dataset, name: str) -> np.ndarray:
-            return np.interp(r, np.asarray(ds["r"], float), np.asarray(ds[name], float))
-
-        w = (1 - t) * at(a, "omega_norm") + t * at(b, "omega_norm")
-        e = (1 - t) * _omega_norm_err(a) + t * np.interp(
-            r, np.asarray(b["r"], float), _omega_norm_err(b)
-        )
-        return xr.Dataset({"omega_norm": ("r", w), "omega_norm_err": ("r", e)}, coords={"r": r})
+        return interpolate_models(ordered, math.exp(x))
 
     def chi2_at(x: float) -> float:
         return profile_chi2(measured, profile(x), r_range_mm=r_range_mm)[0]

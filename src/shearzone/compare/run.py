@@ -4,15 +4,19 @@ from __future__ import annotations
 
 import csv
 import io
+import math
 import os
 import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import xarray as xr
+
 from shearzone.errors import InputError
 
 from .figures import plot_omega0, plot_profiles, plot_zone_trends, plot_zone_vs, save_figure
+from .fit import interpolate_models, profile_chi2
 from .summary import load_profile, match_models, zone_summary
 
 __all__ = ["run_compare", "write_table"]
@@ -71,8 +75,17 @@ def run_compare(
     if figures_dir is not None:
         out = Path(figures_dir)
         out.mkdir(parents=True, exist_ok=True)
-        matched = [m for ds in measured for m in match_models(ds, model_ds)]
-        save_figure(plot_profiles(measured, models=matched), out / "profiles.png")
+        best: list[xr.Dataset | None] = []
+        for ds, row in zip(measured, rows, strict=True):
+            # Beside each profile, the model at the fitted mu_rel, else the least-chi2 grid one.
+            same = match_models(ds, model_ds)
+            if len(same) >= 3 and math.isfinite(row["mu_rel_fit"]):
+                best.append(interpolate_models(same, row["mu_rel_fit"]))
+            elif same:
+                best.append(min(same, key=lambda m, ds=ds: profile_chi2(ds, m)[0]))
+            else:
+                best.append(None)
+        save_figure(plot_profiles(measured, models=best), out / "profiles.png")
         if len(rows) >= 2:
             rc = float(measured[0].attrs.get("split_radius_mm", 75.0))
             save_figure(plot_zone_trends(rows, split_radius_mm=rc), out / "zone_trends.png")
