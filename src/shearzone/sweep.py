@@ -2,7 +2,7 @@
 
 A sweep file is TOML::
 
-    [model]                      # fixed keyword arguments of shearzone.model.run_model
+    [model]                      # fixed keyword arguments of shearzone.model.solve_model
     bands = 20000
     grain_diameter_mm = 2.0
 
@@ -30,7 +30,6 @@ from __future__ import annotations
 
 import itertools
 import os
-import tempfile
 import tomllib
 from collections.abc import Callable
 from pathlib import Path
@@ -86,7 +85,7 @@ def read_sweep(path: str | os.PathLike[str]) -> SweepSpec:
     """Read and check a sweep file (see the module docstring)."""
     import inspect
 
-    from shearzone.model import run_model
+    from shearzone.model import solve_model
 
     path = Path(path)
     try:
@@ -98,7 +97,7 @@ def read_sweep(path: str | os.PathLike[str]) -> SweepSpec:
     unknown = sorted(set(table) - {"model", "grid", "piv"})
     if unknown:
         raise InputError(f"{path}: unknown table(s) {', '.join(unknown)}; use model, grid, piv")
-    allowed = set(inspect.signature(run_model).parameters) - {"output", "narrow", "workers"}
+    allowed = set(inspect.signature(solve_model).parameters) - {"narrow", "workers"}
     fixed = dict(table.get("model", {}))
     axes_in = dict(table.get("grid", {}))
     for where, keys in (("model", fixed), ("grid", axes_in)):
@@ -131,16 +130,15 @@ def read_sweep(path: str | os.PathLike[str]) -> SweepSpec:
 
 
 def solve_point(options: dict[str, Any], *, workers: int | None = None) -> xr.Dataset:
-    """Solve the model for one set of :func:`~shearzone.model.run_model` options, in memory.
+    """Solve the model for one set of :func:`~shearzone.model.solve_model` options, in memory.
 
-    The solve writes to a private temporary file (local to the process that runs it, so this
-    works on a cluster worker without a shared disk) and returns the loaded dataset.
+    Nothing is written to disk: netCDF/HDF5 is not safe to write from several threads of one
+    process (two Dask worker threads writing temporary files crashed the interpreter), so the
+    dataset travels back to the caller, which writes the one ``sweep.nc``.
     """
-    from shearzone.model import run_model
+    from shearzone.model import solve_model
 
-    with tempfile.TemporaryDirectory(prefix="shearzone-sweep-") as tmp:
-        path = run_model(Path(tmp) / "model.nc", workers=workers, **options)
-        return xr.load_dataset(path)
+    return solve_model(workers=workers, **options)
 
 
 def _solve_one_thread(options: dict[str, Any]) -> xr.Dataset:

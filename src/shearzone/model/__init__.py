@@ -6,7 +6,8 @@ axis that minimises the dissipation ``integral mu r**2 p(h) ds`` with ``p(h) = (
 - :func:`narrow_band`: the deterministic band on the K-stencil lattice (Dijkstra).
 - :func:`continuum_band`: an independent Euler-Lagrange (ray) solver for uniform mu.
 - :func:`fluctuating_band`: the self-organised random potential of Török et al. (2007).
-- :func:`run_model`: solve and write ``model.nc`` (the ``shearzone model`` command).
+- :func:`solve_model`: solve and return the ``model.nc`` dataset in memory;
+  :func:`run_model`: solve and write it (the ``shearzone model`` command).
 
 This package knows nothing of :mod:`shearzone.piv` nor of :mod:`shearzone.compare`.
 """
@@ -15,7 +16,7 @@ from .continuum import ContinuumBand, continuum_band, continuum_transition
 from .fluctuating import FluctuatingBand, fluctuating_band
 from .lattice import Lattice, stencil_offsets
 from .narrow import NarrowBand, narrow_band
-from .output import fluctuating_dataset, narrow_dataset, run_model
+from .output import fluctuating_dataset, narrow_dataset, run_model, solve_model
 from .params import (
     DEFAULT_STENCIL,
     FluctuationParameters,
@@ -39,5 +40,6 @@ __all__ = [
     "narrow_band",
     "narrow_dataset",
     "run_model",
+    "solve_model",
     "stencil_offsets",
 ]

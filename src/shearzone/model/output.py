@@ -130,8 +130,7 @@ def fluctuating_dataset(res: FluctuatingBand, fluct: FluctuationParameters) -> x
     return ds
 
 
-def run_model(
-    output: str | os.PathLike[str],
+def solve_model(
     *,
     fill_height_mm: float = 20.0,
     cell_radius_mm: float = 100.0,
@@ -159,7 +158,7 @@ def run_model(
     engine: Engine = "numba",
     workers: int | None = None,
 ) -> Path:
-    """Solve the model and write ``model.nc`` (what ``shearzone model`` does).
+    """Solve the model and return the ``model.nc`` dataset, in memory.
 
     Keyword arguments are the fields of :class:`ModelParameters`, :class:`FluctuationParameters`
     and :class:`StrengthDistribution` (``mu_low`` -> ``low`` and so on; ``mu_table``: a text file
@@ -169,8 +168,9 @@ def run_model(
 
     Returns
     -------
-    pathlib.Path
-        The written file.
+    xarray.Dataset
+        What :func:`run_model` writes. Nothing touches the disk (apart from ``mu_table``), so
+        this is safe to call from many threads at once, unlike netCDF/HDF5 writing.
     """
     from .params import DEFAULT_STENCIL
 
@@ -210,11 +210,6 @@ def run_model(
         distribution=dist,
         renewal=renewal,  # type: ignore[arg-type]
     )
-    out = Path(output)
-    from shearzone.errors import InputError
-
-    if not out.parent.is_dir():
-        raise InputError(f"{out}: folder {out.parent} does not exist")
     if narrow:
         ds = narrow_dataset(narrow_band(params, engine=engine))
     else:
@@ -222,6 +217,81 @@ def run_model(
         ds = fluctuating_dataset(res, fluct)
     ds.attrs["software"] = f"shearzone {__version__}"
     ds.attrs["engine"] = engine
+    return ds
+
+
+def run_model(
+    output: str | os.PathLike[str],
+    *,
+    fill_height_mm: float = 20.0,
+    cell_radius_mm: float = 100.0,
+    split_radius_mm: float = 75.0,
+    pressure_ratio: float = 0.0,
+    grain_diameter_mm: float = 2.0,
+    mu_rel: float = 1.0,
+    wall_mu_rel: float = 1.0,
+    stencil: int | None = None,
+    edge_rule: str = "exact",
+    boundary_rule: str = "edge",
+    narrow: bool = False,
+    bands: int = 20_000,
+    burn_in: int = 1_000,
+    seed: int = 0,
+    chains: int = 4,
+    distribution: str = "uniform",
+    mu_low: float = 0.0,
+    mu_high: float = 1.0,
+    mu_mean: float = 1.0,
+    mu_std: float = 0.3,
+    mu_scale: float = 1.0,
+    mu_table: str | os.PathLike[str] | None = None,
+    renewal: str = "path",
+    engine: Engine = "numba",
+    workers: int | None = None,
+) -> Path:
+    """Solve the model and write ``model.nc`` (what ``shearzone model`` does).
+
+    Keyword arguments are those of :func:`solve_model`. Every parameter is validated and the
+    output folder checked before any work; an invalid one raises InputError and no file is
+    written.
+
+    Returns
+    -------
+    pathlib.Path
+        The written file.
+    """
+    from shearzone.errors import InputError
+
+    out = Path(output)
+    if not out.parent.is_dir():
+        raise InputError(f"{out}: folder {out.parent} does not exist")
+    ds = solve_model(
+        fill_height_mm=fill_height_mm,
+        cell_radius_mm=cell_radius_mm,
+        split_radius_mm=split_radius_mm,
+        pressure_ratio=pressure_ratio,
+        grain_diameter_mm=grain_diameter_mm,
+        mu_rel=mu_rel,
+        wall_mu_rel=wall_mu_rel,
+        stencil=stencil,
+        edge_rule=edge_rule,
+        boundary_rule=boundary_rule,
+        narrow=narrow,
+        bands=bands,
+        burn_in=burn_in,
+        seed=seed,
+        chains=chains,
+        distribution=distribution,
+        mu_low=mu_low,
+        mu_high=mu_high,
+        mu_mean=mu_mean,
+        mu_std=mu_std,
+        mu_scale=mu_scale,
+        mu_table=mu_table,
+        renewal=renewal,
+        engine=engine,
+        workers=workers,
+    )
     return write_netcdf_atomic(ds, out)
 
 
