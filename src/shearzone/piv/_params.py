@@ -1,0 +1,142 @@
+"""The parameter set of the PIV stage: one small frozen dataclass, units in the field names."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+from typing import Any
+
+from shearzone.errors import InputError
+
+
+def _check(cond: bool, msg: str) -> None:
+    if not cond:
+        raise InputError(msg)
+
+
+@dataclass(frozen=True)
+class PivParams:
+    """Options of the ring-correlation measurement (see :func:`shearzone.piv.measure_profile`).
+
+    Attributes
+    ----------
+    ring_width_mm : float
+        Radial width of each ring (mm). Rings tile ``[0, r_max]`` from the axis outwards.
+    r_max_mm : float or None
+        Outer edge of the last ring (mm); default: ``cell_radius_mm`` minus ``wall_margin_mm``.
+    wall_margin_mm : float
+        Distance kept from the wall when `r_max_mm` is not given (mm).
+    sample_spacing_px : float
+        Spacing of the polar samples along the angle at each ring's outer edge, and along the
+        radius (px). 1 px samples the image at its own resolution.
+    min_wavelength_px : float
+        Shortest texture wavelength used in the correlation (px along the ring). Shorter
+        wavelengths carry mostly aliasing, noise and the error of bilinear interpolation, which is
+        locked to the pixel grid and pulls peaks towards zero (measured: about 1e-3 of the shift
+        with all wavelengths down to 3 px, 1e-4 from 5 px; ``tests/test_piv_polar.py``).
+    max_wavelength_mm : float
+        Longest texture wavelength used (mm along the ring). Longer ones carry illumination,
+        vignetting and glare, which do not move with the grains.
+    max_lag_frames : int or None
+        Longest lag tried (frames); default: all lags that leave enough pairs.
+    pair_step_fraction : float
+        Pairs of lag L start every ``max(1, round(L * pair_step_fraction))`` frames; long lags need
+        fewer pairs (they overlap heavily in time) and this bounds memory and work.
+    n_blocks : int
+        Number of consecutive blocks of pairs whose scatter gives ``omega_err``.
+    min_pairs_per_block : int
+        A lag is used only when every block holds at least this many pairs.
+    min_peak_strength : float
+        Smallest normalized correlation peak (0..1) accepted.
+    max_peak_ratio : float
+        Largest ratio of the second to the first correlation peak accepted (ambiguity).
+    max_shift_fraction : float
+        Peaks farther than this fraction of the circumference (each way) count as at the edge of
+        the search range; the ring is not valid at that lag.
+    omega0_radius_mm : float
+        Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
+    refine_center : bool
+        Check the axis against the flow and refine it (see :func:`check_center`).
+    """
+
+    ring_width_mm: float = 1.0
+    r_max_mm: float | None = None
+    wall_margin_mm: float = 1.0
+    sample_spacing_px: float = 1.0
+    min_wavelength_px: float = 5.0
+    max_wavelength_mm: float = 12.0
+    max_lag_frames: int | None = None
+    pair_step_fraction: float = 1.0 / 8.0
+    n_blocks: int = 8
+    min_pairs_per_block: int = 2
+    min_peak_strength: float = 0.15
+    max_peak_ratio: float = 0.8
+    max_shift_fraction: float = 0.25
+    omega0_radius_mm: float = 5.0
+    refine_center: bool = True
+
+    def __post_init__(self) -> None:
+        def pos(name: str) -> None:
+            v = getattr(self, name)
+            _check(
+                isinstance(v, int | float) and math.isfinite(v) and v > 0,
+                f"{name} must be a positive number, got {v!r}",
+            )
+
+        for name in (
+            "ring_width_mm",
+            "sample_spacing_px",
+            "min_wavelength_px",
+            "max_wavelength_mm",
+            "omega0_radius_mm",
+        ):
+            pos(name)
+        _check(
+            isinstance(self.wall_margin_mm, int | float) and self.wall_margin_mm >= 0,
+            f"wall_margin_mm must be >= 0, got {self.wall_margin_mm!r}",
+        )
+        if self.r_max_mm is not None:
+            pos("r_max_mm")
+        _check(self.min_wavelength_px >= 2.0, "min_wavelength_px must be >= 2 (Nyquist)")
+        if self.max_lag_frames is not None:
+            _check(
+                isinstance(self.max_lag_frames, int) and self.max_lag_frames >= 1,
+                f"max_lag_frames must be an integer >= 1, got {self.max_lag_frames!r}",
+            )
+        _check(
+            0 < self.pair_step_fraction <= 1,
+            f"pair_step_fraction must be in (0, 1], got {self.pair_step_fraction!r}",
+        )
+        _check(
+            isinstance(self.n_blocks, int) and self.n_blocks >= 2,
+            f"n_blocks must be an integer >= 2, got {self.n_blocks!r}",
+        )
+        _check(
+            isinstance(self.min_pairs_per_block, int) and self.min_pairs_per_block >= 1,
+            f"min_pairs_per_block must be an integer >= 1, got {self.min_pairs_per_block!r}",
+        )
+        _check(0 <= self.min_peak_strength < 1, "min_peak_strength must be in [0, 1)")
+        _check(0 < self.max_peak_ratio <= 1, "max_peak_ratio must be in (0, 1]")
+        _check(0 < self.max_shift_fraction <= 0.5, "max_shift_fraction must be in (0, 0.5]")
+
+    def replace(self, **changes: Any) -> PivParams:
+        """Return a copy with `changes` applied (None values are ignored)."""
+        given = {k: v for k, v in changes.items() if v is not None}
+        names = {f.name for f in dataclasses.fields(self)}
+        unknown = sorted(set(given) - names)
+        if unknown:
+            raise InputError(f"unknown PIV parameter(s): {', '.join(unknown)}")
+        return dataclasses.replace(self, **given)
+
+    def as_attrs(self) -> dict[str, Any]:
+        """The parameters as netCDF-friendly attributes (``piv_<name>``; None as 'auto')."""
+        out: dict[str, Any] = {}
+        for f in dataclasses.fields(self):
+            v = getattr(self, f.name)
+            if v is None:
+                v = "auto"
+            elif isinstance(v, bool):
+                v = int(v)
+            out[f"piv_{f.name}"] = v
+        return out

@@ -1,0 +1,232 @@
+"""Ensemble angular cross-correlation of rings: accumulation and the sub-pixel peak.
+
+For a ring, the cross-power spectrum of frames a and b summed over its polar rows,
+``C(k) = sum_rows conj(A(k)) B(k)``, is accumulated over many pairs of the same lag (the ensemble
+correlation) before any peak is taken. The correlation as a function of the angle phi,
+
+    f(phi) = sum_k w(k) Re[C(k) exp(i k phi)],
+
+is a trigonometric polynomial. Its maximum is found on a grid and then refined by Newton's method
+on the polynomial itself: there is no fit of a model peak shape to three samples, so there is no
+peak-shape bias (for a pure rotation f is symmetric about the true shift at every sub-pixel
+offset). This is the "refine around the current shift" idea taken to its limit.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+__all__ = ["PeakResult", "accumulate_pair", "accumulate_power", "correlation_peak", "lag_schedule"]
+
+
+@numba.njit(parallel=True, cache=True, fastmath=False)
+def _mac(acc, a, b, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover - numba
+    n_rings = len(n_k)
+    for i in numba.prange(n_rings):
+        nk = n_k[i]
+        o = ring_offset[i]
+        for row in range(row_start[i], row_start[i + 1]):
+            s = spec_offset[row]
+            for k in range(nk):
+                x = a[s + k]
+                y = b[s + k]
+                acc[o + k] += complex(
+                    x.real * y.real + x.imag * y.imag, x.real * y.imag - x.imag * y.real
+                )
+
+
+@numba.njit(parallel=True, cache=True, fastmath=False)
+def _pow(acc, a, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover - numba
+    n_rings = len(n_k)
+    for i in numba.prange(n_rings):
+        nk = n_k[i]
+        o = ring_offset[i]
+        for row in range(row_start[i], row_start[i + 1]):
+            s = spec_offset[row]
+            for k in range(nk):
+                x = a[s + k]
+                acc[o + k] += x.real * x.real + x.imag * x.imag
+
+
+def accumulate_pair(acc: np.ndarray, a: np.ndarray, b: np.ndarray, grid) -> None:
+    """Add the row-summed cross-power spectra ``conj(A) B`` of every ring to `acc` in place.
+
+    Parameters
+    ----------
+    acc : ndarray of complex128, shape (grid.ring_offset[-1],)
+        Flat per-ring accumulator.
+    a, b : ndarray of complex64
+        Row spectra of the earlier and the later frame (:func:`~shearzone.piv.ring_spectra`).
+    grid : RingGrid
+    """
+    _mac(acc, a, b, grid.row_start, grid.spec_offset, grid.ring_offset, grid.n_k)
+
+
+def accumulate_power(acc: np.ndarray, a: np.ndarray, grid) -> None:
+    """Add the row-summed power spectra ``|A|^2`` of every ring to `acc` (float64) in place."""
+    _pow(acc, a, grid.row_start, grid.spec_offset, grid.ring_offset, grid.n_k)
+
+
+def lag_schedule(
+    n_frames: int,
+    *,
+    max_lag: int | None = None,
+    pair_step_fraction: float = 1 / 8,
+    n_blocks: int = 8,
+    min_pairs_per_block: int = 2,
+) -> list[tuple[int, int, int]]:
+    """The lags tried and their pairs: ``(lag, step, n_pairs)`` for each lag.
+
+    Lags double (1, 2, 4, 8, ...). Pairs of lag L are
+    ``(t, t + L)`` for ``t = 0, step, 2 step, ...`` with ``step = max(1, round(L *
+    pair_step_fraction))``; a lag is kept only when its pairs fill every block with at least
+    `min_pairs_per_block`.
+    """
+    out = []
+    top = n_frames - 1 if max_lag is None else min(n_frames - 1, max_lag)
+    cand = [2**e for e in range(40)]
+    for lag in cand:
+        if lag > top:
+            break
+        step = max(1, round(lag * pair_step_fraction))
+        n_pairs = (n_frames - 1 - lag) // step + 1
+        if n_pairs >= n_blocks * min_pairs_per_block:
+            out.append((lag, step, n_pairs))
+    return out
+
+
+@dataclass(frozen=True)
+class PeakResult:
+    """The correlation peak of one ensemble cross-spectrum.
+
+    Attributes
+    ----------
+    shift_rad : float
+        Angular shift of the later frame's texture relative to the earlier one (rad, image sense:
+        clockwise on screen). NaN when no peak was found.
+    strength : float
+        Normalized peak height (correlation coefficient, -1..1).
+    ratio : float
+        Second-highest peak over the highest (ambiguity, 0..1).
+    at_edge : bool
+        The peak lies at the edge of the search range.
+    converged : bool
+        Newton's refinement converged on a maximum.
+    """
+
+    shift_rad: float
+    strength: float
+    ratio: float
+    at_edge: bool
+    converged: bool
+
+
+def _newton(cr: np.ndarray, ci: np.ndarray, k: np.ndarray, phi: float, dphi: float):
+    """Refine a maximum of f(phi) = sum cr cos(k phi) - ci sin(k phi) near `phi`."""
+    for _ in range(30):
+        c, s = np.cos(k * phi), np.sin(k * phi)
+        d1 = np.dot(k, -cr * s - ci * c)
+        d2 = np.dot(k * k, -cr * c + ci * s)
+        if not d2 < 0:
+            return phi, False
+        step = -d1 / d2
+        step = max(-dphi, min(dphi, step))
+        phi += step
+        if abs(step) < 1e-13:
+            return phi, True
+    return phi, abs(step) < 1e-9
+
+
+def refine_peak(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float):
+    """Newton refinement of the maximum of the weighted correlation polynomial near `phi0`.
+
+    Returns ``(phi, converged)``.
+    """
+    k = np.arange(len(cross), dtype=float)
+    wc = weights * cross
+    return _newton(wc.real, wc.imag, k, float(phi0), float(dphi))
+
+
+def correlation_peak(
+    cross: np.ndarray,
+    weights: np.ndarray,
+    norm: float,
+    *,
+    max_shift_fraction: float = 0.25,
+    oversample: int = 4,
+) -> PeakResult:
+    """Find the correlation peak of an ensemble cross-spectrum.
+
+    Parameters
+    ----------
+    cross : ndarray of complex, shape (n_k,)
+        ``sum conj(A(k)) B(k)`` over rows and pairs, k = 0 .. n_k - 1 (cycles per turn).
+    weights : ndarray of float, shape (n_k,)
+        Spectral weights (0 outside the band used; k = 0 should have weight 0).
+    norm : float
+        ``sum_k w(k) P(k)`` with P the power of one frame times the number of pairs; the peak
+        height divided by it is the correlation coefficient.
+    max_shift_fraction : float
+        Search range: |shift| <= this fraction of a full turn.
+    oversample : int
+        Grid density of the coarse search relative to the band's Nyquist spacing.
+
+    Returns
+    -------
+    PeakResult
+    """
+    nk = len(cross)
+    wc = weights * cross
+    m = max(64, 2 * oversample * nk)
+    spec = np.zeros(m // 2 + 1, dtype=complex)
+    spec[:nk] = wc
+    f = np.fft.irfft(spec, n=m) * (m / 2.0)  # = sum_k w Re(C e^{i k phi}) for k >= 1 terms
+    dphi = 2 * np.pi / m
+    phis = np.arange(m) * dphi
+    phis[phis >= np.pi] -= 2 * np.pi
+    lim = max_shift_fraction * 2 * np.pi
+    inrange = np.abs(phis) <= lim
+    fr = np.where(inrange, f, -np.inf)
+    j = int(np.argmax(fr))
+    fmax = f[j]
+    if not (fmax > 0 and np.isfinite(fmax) and norm > 0):
+        return PeakResult(np.nan, np.nan, np.nan, False, False)
+    # the main lobe: walk downhill both ways on the periodic grid
+    lo = j
+    for _ in range(m):
+        nxt = (lo - 1) % m
+        if f[nxt] < f[lo]:
+            lo = nxt
+        else:
+            break
+    hi = j
+    for _ in range(m):
+        nxt = (hi + 1) % m
+        if f[nxt] < f[hi]:
+            hi = nxt
+        else:
+            break
+    lobe = np.zeros(m, dtype=bool)
+    idx = j
+    while True:
+        lobe[idx] = True
+        if idx == hi:
+            break
+        idx = (idx + 1) % m
+    idx = j
+    while True:
+        lobe[idx] = True
+        if idx == lo:
+            break
+        idx = (idx - 1) % m
+    rest = f[~lobe]
+    ratio = float(max(rest.max(), 0.0) / fmax) if rest.size else 0.0
+    k = np.arange(nk, dtype=float)
+    phi, ok = _newton(wc.real, wc.imag, k, float(phis[j]), dphi)
+    at_edge = abs(phis[j]) >= lim - dphi or abs(phi) > lim
+    c, s = np.cos(k * phi), np.sin(k * phi)
+    peak = float(np.dot(wc.real, c) - np.dot(wc.imag, s))
+    return PeakResult(float(phi), peak / norm, ratio, bool(at_edge), bool(ok))

@@ -1,0 +1,242 @@
+"""Camera frames: a folder of images or a video file, read lazily, one grey frame at a time.
+
+Frames are never all held in memory: :class:`FrameSequence` knows the file names (or the video)
+and decodes a frame when it is asked for; :meth:`FrameSequence.iter_frames` decodes ahead in a
+background thread (OpenCV releases the GIL) so that reading overlaps the correlation work.
+"""
+
+from __future__ import annotations
+
+import os
+import queue
+import re
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from shearzone.errors import FrameError, InputError
+
+IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp")
+VIDEO_SUFFIXES = (".mp4", ".avi", ".mov")
+
+__all__ = ["IMAGE_SUFFIXES", "VIDEO_SUFFIXES", "FrameSequence", "list_frames", "to_gray"]
+
+
+def _natural_key(name: str) -> list[object]:
+    return [int(tok) if tok.isdigit() else tok.lower() for tok in re.split(r"(\d+)", name)]
+
+
+def list_frames(folder: str | os.PathLike[str]) -> list[Path]:
+    """The image files of a frame folder in natural order (``f2`` before ``f10``).
+
+    Parameters
+    ----------
+    folder : path-like
+        A folder holding ``.png .tif .tiff .jpg .jpeg .bmp`` frames (other files are ignored).
+
+    Returns
+    -------
+    list of pathlib.Path
+
+    Raises
+    ------
+    FrameError
+        The folder does not exist or holds no frame.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise FrameError(f"{folder}: not a folder of frames")
+    files = [
+        p
+        for p in folder.iterdir()
+        if p.suffix.lower() in IMAGE_SUFFIXES and p.is_file() and not p.name.startswith(".")
+    ]
+    if not files:
+        raise FrameError(
+            f"{folder}: no frames (expected files ending in {' '.join(IMAGE_SUFFIXES)})"
+        )
+    return sorted(files, key=lambda p: _natural_key(p.name))
+
+
+def to_gray(image: np.ndarray) -> np.ndarray:
+    """A grey float32 copy of `image` (8- or 16-bit, grey, BGR or BGRA), in the image's counts.
+
+    Colour is combined with the ITU-R 601 luma weights (OpenCV's ``COLOR_BGR2GRAY``).
+    """
+    if image.ndim == 3:
+        if image.shape[2] == 1:
+            image = image[:, :, 0]
+        elif image.shape[2] == 4:
+            image = cv2.cvtColor(image, cv2.COLOR_BGRA2GRAY)
+        elif image.shape[2] == 3:
+            image = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        else:
+            raise FrameError(f"unsupported number of channels: {image.shape[2]}")
+    elif image.ndim != 2:
+        raise FrameError(f"unsupported image of shape {image.shape}")
+    return image.astype(np.float32, copy=False)
+
+
+class FrameSequence:
+    """A lazily read, optionally sub-sampled sequence of grey frames.
+
+    Parameters
+    ----------
+    source : path-like
+        A frame folder or a video file (``.mp4 .avi .mov``).
+    start, stop, step : int
+        The frame range (Python slice semantics on the natural-sorted frames; `stop` None = end).
+
+    Attributes
+    ----------
+    shape : (int, int)
+        (rows, columns) of every frame, from the first frame.
+    names : list of str
+        A name per selected frame (file name, or ``video.mp4#index``).
+    """
+
+    def __init__(
+        self,
+        source: str | os.PathLike[str],
+        *,
+        start: int = 0,
+        stop: int | None = None,
+        step: int = 1,
+    ) -> None:
+        self.source = Path(source)
+        if not (isinstance(step, int) and step >= 1):
+            raise InputError(f"frame step must be an integer >= 1, got {step!r}")
+        if not (isinstance(start, int) and start >= 0):
+            raise InputError(f"frame start must be an integer >= 0, got {start!r}")
+        if stop is not None and not (isinstance(stop, int) and stop >= 0):
+            raise InputError(f"frame stop must be an integer >= 0, got {stop!r}")
+        self._video = self.source.is_file() and self.source.suffix.lower() in VIDEO_SUFFIXES
+        if self._video:
+            cap = cv2.VideoCapture(str(self.source))
+            if not cap.isOpened():
+                raise FrameError(f"{self.source}: cannot open video")
+            n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+            self.video_fps = float(cap.get(cv2.CAP_PROP_FPS)) or None
+            cap.release()
+            if n <= 0:
+                raise FrameError(f"{self.source}: video holds no frames")
+            self._indices = list(range(n))[start:stop:step]
+            self.files: list[Path] = []
+            self.names = [f"{self.source.name}#{i}" for i in self._indices]
+        else:
+            if self.source.is_file():
+                raise FrameError(
+                    f"{self.source}: not a frame folder or a video ({' '.join(VIDEO_SUFFIXES)})"
+                )
+            self.video_fps = None
+            self.files = list_frames(self.source)[start:stop:step]
+            self._indices = list(range(len(self.files)))
+            self.names = [p.name for p in self.files]
+        if not self._indices:
+            raise FrameError(f"{self.source}: the frame range selects no frame")
+        self.step = step
+        first = self._read_raw(0)
+        self.shape: tuple[int, int] = (int(first.shape[0]), int(first.shape[1]))
+        self.dtype = first.dtype
+
+    def __len__(self) -> int:
+        return len(self._indices)
+
+    def _read_raw(self, i: int) -> np.ndarray:
+        if self._video:
+            cap = cv2.VideoCapture(str(self.source))
+            cap.set(cv2.CAP_PROP_POS_FRAMES, self._indices[i])
+            ok, img = cap.read()
+            cap.release()
+            if not ok or img is None:
+                raise FrameError(f"{self.names[i]}: cannot decode this video frame")
+            return img
+        path = self.files[i]
+        img = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        if img is None:
+            raise FrameError(f"{path}: cannot read or decode this frame (corrupt or unsupported)")
+        return img
+
+    def _checked(self, i: int, img: np.ndarray) -> np.ndarray:
+        if img.shape[:2] != getattr(self, "shape", img.shape[:2]):
+            raise FrameError(
+                f"{self.names[i]}: frame is {img.shape[1]} x {img.shape[0]} px but the first is "
+                f"{self.shape[1]} x {self.shape[0]} px (frames of mixed sizes)"
+            )
+        return to_gray(img)
+
+    def __getitem__(self, i: int) -> np.ndarray:
+        """The grey float32 frame `i` of the selection."""
+        if not -len(self) <= i < len(self):
+            raise IndexError(i)
+        i %= len(self)
+        return self._checked(i, self._read_raw(i))
+
+    def _iter_video(self) -> Iterator[np.ndarray]:
+        cap = cv2.VideoCapture(str(self.source))
+        try:
+            cap.set(cv2.CAP_PROP_POS_FRAMES, self._indices[0])
+            pos = self._indices[0]
+            for i, want in enumerate(self._indices):
+                while pos < want:
+                    cap.grab()
+                    pos += 1
+                ok, img = cap.read()
+                pos += 1
+                if not ok or img is None:
+                    raise FrameError(f"{self.names[i]}: cannot decode this video frame")
+                yield self._checked(i, img)
+        finally:
+            cap.release()
+
+    def _iter_plain(self) -> Iterator[np.ndarray]:
+        if self._video:
+            yield from self._iter_video()
+        else:
+            for i in range(len(self)):
+                yield self[i]
+
+    def iter_frames(self, *, prefetch: int = 4) -> Iterator[np.ndarray]:
+        """Yield the grey float32 frames in order, decoding up to `prefetch` ahead in a thread.
+
+        At most ``prefetch + 2`` frames are in memory at any time. An error while reading is
+        raised in the caller's thread, naming the frame.
+        """
+        if prefetch <= 0:
+            yield from self._iter_plain()
+            return
+        q: queue.Queue[object] = queue.Queue(maxsize=prefetch)
+        stop = threading.Event()
+        done = object()
+
+        def work() -> None:
+            try:
+                for frame in self._iter_plain():
+                    while not stop.is_set():
+                        try:
+                            q.put(frame, timeout=0.1)
+                            break
+                        except queue.Full:
+                            continue
+                    if stop.is_set():
+                        return
+                q.put(done)
+            except BaseException as exc:  # handed over to the consumer
+                q.put(exc)
+
+        thread = threading.Thread(target=work, daemon=True, name="shearzone-frame-reader")
+        thread.start()
+        try:
+            while True:
+                item = q.get()
+                if item is done:
+                    break
+                if isinstance(item, BaseException):
+                    raise item
+                yield item  # type: ignore[misc]
+        finally:
+            stop.set()
+            thread.join(timeout=5)

@@ -1,0 +1,264 @@
+"""Polar unwrapping about the cell axis: one shared remap table, rings of polar rows.
+
+The rings tile the radius from the axis outwards. Each ring is sampled on ``n_rows`` polar rows
+(one every ``sample_spacing_px`` of radius) of ``n_theta`` angles (about one sample per
+``sample_spacing_px`` along its outer edge, rounded up to an FFT-friendly length). All samples of
+all rings sit in one flat remap table, so a frame is unwrapped by a single ``cv2.remap`` call with
+precomputed maps and bilinear interpolation (``INTER_LINEAR``; OpenCV's bicubic kernel is biased
+for sub-pixel offsets, see the measurement in ``tests/test_piv_polar.py``).
+
+Angles follow the image coordinates: theta = atan2(y - cy, x - cx) with x = column and y = row,
+so increasing theta turns clockwise on screen (first row at the top).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+import scipy.fft
+
+__all__ = ["RingGrid", "polar_grid", "ring_spectra", "unwrap_polar"]
+
+_MAP_WIDTH = 4096
+
+
+@dataclass(frozen=True, eq=False)
+class RingGrid:
+    """Where each ring's polar samples lie in the frame, and how its spectrum is stored.
+
+    Attributes
+    ----------
+    center_px : (float, float)
+        Axis (x, y) in pixel-centre coordinates (px).
+    mm_per_px : float
+        Scale (mm/px).
+    edges_mm : ndarray, shape (n_rings + 1,)
+        Ring edges (mm).
+    n_rows, n_theta, n_k : ndarray of int, shape (n_rings,)
+        Polar rows, angles per row, and stored angular wavenumbers (k = 0 .. n_k - 1) per ring.
+    row_radius_px : ndarray, shape (n_rows_total,)
+        Radius of every polar row (px).
+    row_ring : ndarray of int
+        Ring of every polar row.
+    row_start : ndarray of int, shape (n_rings + 1,)
+        First polar row of each ring.
+    sample_offset : ndarray of int, shape (n_rings + 1,)
+        Start of each ring's samples in the flat sample array.
+    spec_offset : ndarray of int, shape (n_rows_total + 1,)
+        Start of each row's stored spectrum in the flat spectrum array.
+    ring_offset : ndarray of int, shape (n_rings + 1,)
+        Start of each ring's row-summed spectrum in the flat ring-spectrum array.
+    inside : ndarray of bool, shape (n_rings,)
+        True where every sample of the ring lies inside the frame.
+    map_x, map_y : ndarray of float32
+        The remap tables (shape (m, 4096)).
+    """
+
+    center_px: tuple[float, float]
+    mm_per_px: float
+    edges_mm: np.ndarray
+    n_rows: np.ndarray
+    n_theta: np.ndarray
+    n_k: np.ndarray
+    row_radius_px: np.ndarray
+    row_ring: np.ndarray
+    row_start: np.ndarray
+    sample_offset: np.ndarray
+    spec_offset: np.ndarray
+    ring_offset: np.ndarray
+    inside: np.ndarray
+    map_x: np.ndarray
+    map_y: np.ndarray
+
+    @property
+    def n_rings(self) -> int:
+        """Number of rings."""
+        return len(self.n_rows)
+
+    @property
+    def centers_mm(self) -> np.ndarray:
+        """Ring centre radii (mm)."""
+        return 0.5 * (self.edges_mm[:-1] + self.edges_mm[1:])
+
+    @property
+    def n_samples(self) -> int:
+        """Polar samples per frame."""
+        return int(self.sample_offset[-1])
+
+    @property
+    def n_spec(self) -> int:
+        """Stored complex spectrum values per frame."""
+        return int(self.spec_offset[-1])
+
+    def ring_rows(self, i: int) -> slice:
+        """The polar rows of ring `i` (a slice into the row arrays)."""
+        return slice(int(self.row_start[i]), int(self.row_start[i + 1]))
+
+
+def polar_grid(
+    center_px: tuple[float, float],
+    mm_per_px: float,
+    edges_mm: np.ndarray,
+    shape: tuple[int, int],
+    *,
+    sample_spacing_px: float = 1.0,
+    min_wavelength_px: float = 3.0,
+) -> RingGrid:
+    """Build the shared remap table of a set of rings.
+
+    Parameters
+    ----------
+    center_px : (float, float)
+        Axis (x = column, y = row), pixel-centre coordinates (px).
+    mm_per_px : float
+        Scale (mm/px).
+    edges_mm : array_like, shape (n_rings + 1,)
+        Increasing ring edges (mm); the first may be 0.
+    shape : (int, int)
+        Frame (rows, columns).
+    sample_spacing_px : float
+        Radial spacing of the polar rows and angular spacing at each ring's outer edge (px).
+    min_wavelength_px : float
+        Shortest texture wavelength kept (px along the ring centre); fixes the stored `n_k`.
+
+    Returns
+    -------
+    RingGrid
+    """
+    edges = np.asarray(edges_mm, dtype=float)
+    cx, cy = float(center_px[0]), float(center_px[1])
+    n_rings = len(edges) - 1
+    n_rows = np.empty(n_rings, dtype=np.int64)
+    n_theta = np.empty(n_rings, dtype=np.int64)
+    n_k = np.empty(n_rings, dtype=np.int64)
+    inside = np.empty(n_rings, dtype=bool)
+    radii: list[np.ndarray] = []
+    xs: list[np.ndarray] = []
+    ys: list[np.ndarray] = []
+    h, w = shape
+    for i in range(n_rings):
+        r0, r1 = edges[i] / mm_per_px, edges[i + 1] / mm_per_px
+        nr = max(1, round((r1 - r0) / sample_spacing_px))
+        rr = r0 + (np.arange(nr) + 0.5) * (r1 - r0) / nr
+        nt = scipy.fft.next_fast_len(max(16, int(np.ceil(2 * np.pi * r1 / sample_spacing_px))))
+        nt += nt % 2
+        rc = 0.5 * (r0 + r1)
+        kmax = int(np.floor(2 * np.pi * rc / min_wavelength_px))
+        n_k[i] = int(np.clip(kmax + 1, 2, nt // 2))
+        theta = 2 * np.pi * np.arange(nt) / nt
+        x = cx + rr[:, None] * np.cos(theta)[None, :]
+        y = cy + rr[:, None] * np.sin(theta)[None, :]
+        inside[i] = bool(x.min() >= 0 and y.min() >= 0 and x.max() <= w - 1 and y.max() <= h - 1)
+        n_rows[i], n_theta[i] = nr, nt
+        radii.append(rr)
+        xs.append(x.ravel())
+        ys.append(y.ravel())
+    sample_offset = np.concatenate([[0], np.cumsum(n_rows * n_theta)])
+    row_radius = np.concatenate(radii)
+    row_ring = np.repeat(np.arange(n_rings), n_rows)
+    row_k = np.repeat(n_k, n_rows)
+    spec_offset = np.concatenate([[0], np.cumsum(row_k)]).astype(np.int64)
+    ring_offset = np.concatenate([[0], np.cumsum(n_k)]).astype(np.int64)
+    total = int(sample_offset[-1])
+    m = -(-total // _MAP_WIDTH)
+    map_x = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
+    map_y = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
+    map_x[:total] = np.concatenate(xs)
+    map_y[:total] = np.concatenate(ys)
+    return RingGrid(
+        center_px=(cx, cy),
+        mm_per_px=float(mm_per_px),
+        edges_mm=edges,
+        n_rows=n_rows,
+        n_theta=n_theta,
+        n_k=n_k,
+        row_radius_px=row_radius,
+        row_ring=row_ring,
+        row_start=np.concatenate([[0], np.cumsum(n_rows)]).astype(np.int64),
+        sample_offset=sample_offset,
+        spec_offset=spec_offset,
+        ring_offset=ring_offset,
+        inside=inside,
+        map_x=map_x.reshape(m, _MAP_WIDTH),
+        map_y=map_y.reshape(m, _MAP_WIDTH),
+    )
+
+
+def unwrap_polar(
+    frame: np.ndarray,
+    grid: RingGrid,
+    *,
+    interpolation: int = cv2.INTER_LINEAR,
+    work: np.ndarray | None = None,
+) -> list[np.ndarray]:
+    """Sample `frame` on the polar rows of every ring.
+
+    Parameters
+    ----------
+    frame : ndarray, shape (rows, columns)
+        A grey frame (float32 preferred).
+    grid : RingGrid
+    interpolation : int
+        OpenCV interpolation flag; bilinear by default (bicubic is biased, see module notes).
+    work : ndarray of float32, shape ``grid.map_x.shape``, optional
+        Buffer to sample into (saves an allocation per frame).
+
+    Returns
+    -------
+    list of ndarray
+        Per ring an array of shape (n_rows, n_theta), float32 (views into one buffer); samples
+        outside the frame are 0.
+    """
+    if work is None:
+        work = np.empty(grid.map_x.shape, dtype=np.float32)
+    cv2.remap(
+        np.ascontiguousarray(frame, dtype=np.float32),
+        grid.map_x,
+        grid.map_y,
+        interpolation,
+        dst=work,
+        borderMode=cv2.BORDER_CONSTANT,
+        borderValue=0.0,
+    )
+    flat = work.ravel()
+    out = []
+    for i in range(grid.n_rings):
+        a, b = grid.sample_offset[i], grid.sample_offset[i + 1]
+        out.append(flat[a:b].reshape(int(grid.n_rows[i]), int(grid.n_theta[i])))
+    return out
+
+
+def ring_spectra(
+    frame: np.ndarray,
+    grid: RingGrid,
+    *,
+    out: np.ndarray | None = None,
+    work: np.ndarray | None = None,
+) -> np.ndarray:
+    """The stored angular spectra of every polar row of `frame` (one flat complex64 array).
+
+    Row ``j`` of ring ``i`` holds the FFT along the angle of its samples at wavenumbers
+    ``k = 0 .. n_k[i] - 1`` (cycles per turn) at ``grid.spec_offset[j]``. Rows of a ring share
+    the angular wavenumber, so their cross-spectra add up to the ring's.
+
+    Parameters
+    ----------
+    frame : ndarray
+        Grey frame.
+    grid : RingGrid
+    out : ndarray of complex64, shape (grid.n_spec,), optional
+        Where to write the result.
+    work : ndarray of float32, optional
+        Sampling buffer for :func:`unwrap_polar`.
+    """
+    strips = unwrap_polar(frame, grid, work=work)
+    if out is None:
+        out = np.empty(grid.n_spec, dtype=np.complex64)
+    for i, strip in enumerate(strips):
+        nk = int(grid.n_k[i])
+        nr = strip.shape[0]
+        a = int(grid.spec_offset[grid.row_start[i]])
+        out[a : a + nr * nk].reshape(nr, nk)[...] = scipy.fft.rfft(strip, axis=1)[:, :nk]
+    return out

@@ -1,0 +1,499 @@
+"""From grey frames to omega(r) and omega0: ensemble ring correlation, lag choice, errors.
+
+The method (spec: piv.md; paper: "the average angular cross-correlation function is determined
+in terms of r for temporally separated frames"):
+
+1. Every frame is unwrapped once about the axis (:func:`~shearzone.piv.polar.ring_spectra`) and
+   turned into angular spectra of its polar rows.
+2. For each lag L of a doubling ladder (1, 2, 4, ...) pairs (t, t + L) are formed (all t for
+   short lags; every ``round(L * pair_step_fraction)``-th t for long ones, which overlap heavily
+   in time anyway) and their row-summed cross-power spectra are *accumulated* per ring and per
+   block of consecutive pairs: the ensemble correlation. Only the spectra of frames still
+   needed as the first frame of a future pair are kept, so memory does not grow with the video.
+3. Per ring and lag the peak of the ensemble correlation is found on a grid and refined by
+   Newton's method on the correlation polynomial (no peak-shape bias; see
+   :mod:`~shearzone.piv.correlation`). The same refinement started at that peak gives one shift
+   per block; their scatter gives the error.
+4. The lag is chosen per ring: among the lags where the peak is valid (strong, unambiguous, not
+   at the edge of the search range, enough blocks), the one with the smallest error of omega. A
+   longer lag divides a given shift error by more frames; grain rearrangement in the shear zone
+   weakens and scatters the peak at long lags, which the block scatter sees. So the rule picks
+   long lags where the surface turns rigidly or slowly and short ones in the shear zone.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from shearzone import __version__
+from shearzone._progress import Progress
+from shearzone.errors import FrameError, InputError
+
+from ._params import PivParams
+from .correlation import (
+    accumulate_pair,
+    accumulate_power,
+    correlation_peak,
+    lag_schedule,
+    refine_peak,
+)
+from .polar import RingGrid, polar_grid, ring_spectra
+
+__all__ = ["RingAccumulator", "accumulate_rings", "measure_profile", "ring_edges"]
+
+
+def ring_edges(r_max_mm: float, ring_width_mm: float) -> np.ndarray:
+    """Ring edges (mm) from the axis to `r_max_mm` in steps of `ring_width_mm`."""
+    n = math.floor(r_max_mm / ring_width_mm + 1e-9)
+    if n < 1:
+        raise InputError(f"r_max_mm ({r_max_mm}) is smaller than one ring ({ring_width_mm} mm)")
+    return np.arange(n + 1) * ring_width_mm
+
+
+@dataclass
+class RingAccumulator:
+    """Ensemble cross-power spectra of every ring, per lag and block of pairs.
+
+    Attributes
+    ----------
+    grid : RingGrid
+    lags : ndarray of int, shape (n_lags,)
+        Lags (frames of the sequence).
+    cross : ndarray of complex128, shape (n_lags, n_blocks, n_ring_spec)
+        Summed ``conj(A) B`` per ring (flat, offsets ``grid.ring_offset``).
+    n_pairs : ndarray of int, shape (n_lags, n_blocks)
+    power : ndarray of float64, shape (n_ring_spec,)
+        Mean power spectrum of one frame per ring.
+    n_frames : int
+    """
+
+    grid: RingGrid
+    lags: np.ndarray
+    cross: np.ndarray
+    n_pairs: np.ndarray
+    power: np.ndarray
+    n_frames: int
+
+
+def accumulate_rings(
+    frames: Iterable[np.ndarray],
+    grid: RingGrid,
+    n_frames: int,
+    *,
+    params: PivParams | None = None,
+    progress: Progress | None = None,
+) -> RingAccumulator:
+    """Accumulate the ensemble ring cross-spectra of a frame sequence (one pass, lazily).
+
+    Parameters
+    ----------
+    frames : iterable of ndarray
+        Grey frames in time order (exactly `n_frames` of them).
+    grid : RingGrid
+        The polar sampling (:func:`~shearzone.piv.polar.polar_grid`).
+    n_frames : int
+        Number of frames the iterable yields.
+    params : PivParams, optional
+    progress : Progress, optional
+        Advanced by one per frame.
+
+    Returns
+    -------
+    RingAccumulator
+    """
+    p = params or PivParams()
+    sched = lag_schedule(
+        n_frames,
+        max_lag=p.max_lag_frames,
+        pair_step_fraction=p.pair_step_fraction,
+        n_blocks=p.n_blocks,
+        min_pairs_per_block=p.min_pairs_per_block,
+    )
+    if not sched:
+        raise FrameError(
+            f"{n_frames} frame(s) are too few: at least "
+            f"{p.n_blocks * p.min_pairs_per_block + 1} are needed for {p.n_blocks} blocks of "
+            f"{p.min_pairs_per_block} pair(s) at lag 1"
+        )
+    nb = p.n_blocks
+    nrs = int(grid.ring_offset[-1])
+    cross = np.zeros((len(sched), nb, nrs), dtype=np.complex128)
+    n_pairs = np.zeros((len(sched), nb), dtype=np.int64)
+    power = np.zeros(nrs, dtype=np.float64)
+
+    def last_use(t: int) -> int:
+        best = -1
+        for lag, step, _ in sched:
+            if t % step == 0 and t + lag <= n_frames - 1:
+                best = max(best, t + lag)
+        return best
+
+    store: dict[int, np.ndarray] = {}
+    until: dict[int, int] = {}
+    free: list[np.ndarray] = []
+    work = np.empty(grid.map_x.shape, dtype=np.float32)
+    t = -1
+    for t, frame in enumerate(frames):
+        if t >= n_frames:
+            raise InputError("internal: more frames than announced")
+        buf = free.pop() if free else np.empty(grid.n_spec, dtype=np.complex64)
+        spec = ring_spectra(frame, grid, out=buf, work=work)
+        accumulate_power(power, spec, grid)
+        for li, (lag, step, npl) in enumerate(sched):
+            tp = t - lag
+            if tp >= 0 and tp % step == 0:
+                b = (tp // step) * nb // npl
+                accumulate_pair(cross[li, b], store[tp], spec, grid)
+                n_pairs[li, b] += 1
+        u = last_use(t)
+        if u > t:
+            store[t] = spec
+            until[t] = u
+        else:
+            free.append(spec)
+        for old in [k for k, v in until.items() if v <= t]:
+            free.append(store.pop(old))
+            del until[old]
+        if progress is not None:
+            progress.update()
+    if t + 1 != n_frames:
+        raise InputError(f"internal: {t + 1} frames read, {n_frames} announced")
+    return RingAccumulator(
+        grid=grid,
+        lags=np.array([s[0] for s in sched], dtype=np.int64),
+        cross=cross,
+        n_pairs=n_pairs,
+        power=power / n_frames,
+        n_frames=n_frames,
+    )
+
+
+@dataclass(frozen=True)
+class _LagEstimate:
+    shift: float  # rad per lag, image sense
+    err: float  # rad
+    strength: float
+    ratio: float
+    ok: bool
+
+
+def _estimate(
+    cross_blocks: np.ndarray,
+    npairs: np.ndarray,
+    weights: np.ndarray,
+    power: float,
+    p: PivParams,
+) -> _LagEstimate:
+    """Peak of the full ensemble and scatter of the blocks for one ring (or disk) and lag."""
+    total = cross_blocks.sum(axis=0)
+    npt = int(npairs.sum())
+    if npt == 0 or power <= 0:
+        return _LagEstimate(np.nan, np.nan, np.nan, np.nan, False)
+    pk = correlation_peak(total, weights, npt * power, max_shift_fraction=p.max_shift_fraction)
+    if not (pk.converged and np.isfinite(pk.shift_rad)):
+        return _LagEstimate(np.nan, np.nan, pk.strength, pk.ratio, False)
+    nk = len(total)
+    dphi = 2 * np.pi / max(64, 8 * nk)
+    shifts = []
+    for b in range(cross_blocks.shape[0]):
+        if npairs[b] == 0:
+            continue
+        phi, ok = refine_peak(cross_blocks[b], weights, pk.shift_rad, dphi)
+        if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1):
+            shifts.append(phi)
+    nbk = len(shifts)
+    err = float(np.std(shifts, ddof=1) / math.sqrt(nbk)) if nbk >= 2 else np.nan
+    ok = (
+        not pk.at_edge
+        and pk.strength >= p.min_peak_strength
+        and pk.ratio <= p.max_peak_ratio
+        and nbk >= max(3, cross_blocks.shape[0] // 2)
+        and np.isfinite(err)
+    )
+    return _LagEstimate(pk.shift_rad, err, pk.strength, pk.ratio, bool(ok))
+
+
+def _choose(ests: Sequence[_LagEstimate], lags: np.ndarray, dt: float):
+    """The lag with the smallest error of omega among the valid ones.
+
+    The block errors are noisy (n_blocks samples each); the choice uses each lag's error
+    smoothed over its neighbours on the lag ladder (geometric mean of up to three), and reports
+    the larger of the raw and smoothed error at the chosen lag, so that picking the luckiest lag
+    does not make the error estimate optimistic.
+    """
+    n = len(ests)
+    e_om = np.array(
+        [e.err / (lag * dt) if e.ok else np.nan for e, lag in zip(ests, lags, strict=True)]
+    )
+    smooth = np.full(n, np.nan)
+    for i in range(n):
+        if not np.isfinite(e_om[i]):
+            continue
+        nb = [e_om[j] for j in (i - 1, i, i + 1) if 0 <= j < n and np.isfinite(e_om[j])]
+        smooth[i] = float(np.exp(np.mean(np.log(nb))))
+    if not np.isfinite(smooth).any():
+        return None
+    i = int(np.nanargmin(smooth))
+    return i, max(e_om[i], smooth[i])
+
+
+def _band_weights(nk: int, r_mm: float, mm_per_px: float, p: PivParams) -> np.ndarray:
+    k = np.arange(nk)
+    k_lo = max(1, math.ceil(2 * np.pi * r_mm / p.max_wavelength_mm))
+    k_hi = 2 * np.pi * (r_mm / mm_per_px) / p.min_wavelength_px
+    return ((k >= k_lo) & (k <= k_hi)).astype(float)
+
+
+def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = None) -> dict:
+    """Per-ring and central-disk angular velocity (image sense) from the accumulated spectra.
+
+    Parameters
+    ----------
+    acc : RingAccumulator
+    dt_s : float
+        Time between consecutive frames of the sequence (s).
+    params : PivParams, optional
+
+    Returns
+    -------
+    dict
+        Arrays ``omega_img``, ``omega_err``, ``lag``, ``strength``, ``ratio``, ``valid`` per ring
+        and scalars ``omega0_img``, ``omega0_err``, ``omega0_lag``, ``omega0_strength``.
+    """
+    p = params or PivParams()
+    g = acc.grid
+    n = g.n_rings
+    out = {
+        "omega_img": np.full(n, np.nan),
+        "omega_err": np.full(n, np.nan),
+        "lag": np.zeros(n, dtype=np.int64),
+        "strength": np.full(n, np.nan),
+        "ratio": np.full(n, np.nan),
+        "valid": np.zeros(n, dtype=np.int8),
+    }
+    rc = g.centers_mm
+    weights = []
+    for i in range(n):
+        o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
+        w = _band_weights(o1 - o0, rc[i], g.mm_per_px, p)
+        weights.append(w)
+        if not g.inside[i] or w.sum() == 0:
+            continue
+        pw = float(np.dot(w, acc.power[o0:o1]))
+        ests = [
+            _estimate(acc.cross[li, :, o0:o1], acc.n_pairs[li], w, pw, p)
+            for li in range(len(acc.lags))
+        ]
+        ch = _choose(ests, acc.lags, dt_s)
+        if ch is None:
+            # report the strongest peak seen, for diagnosis
+            st = [e.strength for e in ests if np.isfinite(e.strength)]
+            out["strength"][i] = max(st) if st else np.nan
+            continue
+        li, err = ch
+        e = ests[li]
+        out["omega_img"][i] = e.shift / (acc.lags[li] * dt_s)
+        out["omega_err"][i] = err
+        out["lag"][i] = acc.lags[li]
+        out["strength"][i] = e.strength
+        out["ratio"][i] = e.ratio
+        out["valid"][i] = 1
+    # omega0: the central disk as one rigid body
+    disk = [i for i in range(n) if g.edges_mm[i + 1] <= p.omega0_radius_mm + 1e-9]
+    out.update(omega0_img=np.nan, omega0_err=np.nan, omega0_lag=0, omega0_strength=np.nan)
+    if disk and all(g.inside[i] for i in disk):
+        nk0 = max(int(g.n_k[i]) for i in disk)
+        w0 = np.zeros(nk0)
+        w0[1:] = 1.0
+        pw0 = 0.0
+        cb = np.zeros((len(acc.lags), acc.cross.shape[1], nk0), dtype=np.complex128)
+        for i in disk:
+            o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
+            cb[:, :, : o1 - o0] += acc.cross[:, :, o0:o1] * weights[i]
+            pw0 += float(np.dot(weights[i], acc.power[o0:o1]))
+        ests = [_estimate(cb[li], acc.n_pairs[li], w0, pw0, p) for li in range(len(acc.lags))]
+        ch = _choose(ests, acc.lags, dt_s)
+        if ch is not None:
+            li, err = ch
+            out["omega0_img"] = ests[li].shift / (acc.lags[li] * dt_s)
+            out["omega0_err"] = err
+            out["omega0_lag"] = int(acc.lags[li])
+            out["omega0_strength"] = ests[li].strength
+    return out
+
+
+def _sense(omega_img: np.ndarray, valid: np.ndarray) -> int:
+    """+1 when the fastest-turning valid rings turn with increasing image angle (cw on screen)."""
+    om = np.where(valid == 1, omega_img, np.nan)
+    if not np.isfinite(om).any():
+        return 1
+    a = np.abs(om)
+    fast = a >= 0.5 * np.nanmax(a)
+    s = np.sign(np.nansum(om[fast]))
+    return 1 if s >= 0 else -1
+
+
+def measure_profile(
+    frames: Sequence[np.ndarray] | Any,
+    *,
+    fps: float,
+    omega_drive: float,
+    center_px: tuple[float, float],
+    mm_per_px: float,
+    cell_radius_mm: float = 100.0,
+    frame_step: int = 1,
+    params: PivParams | None = None,
+    attrs: dict[str, Any] | None = None,
+    progress: bool | None = None,
+) -> xr.Dataset:
+    """Measure omega(r) and omega0 from a sequence of grey frames with a known axis and scale.
+
+    Parameters
+    ----------
+    frames : sequence of ndarray, or FrameSequence
+        Grey frames in time order; must support ``len()``. A
+        :class:`~shearzone.piv.frames.FrameSequence` is read lazily with read-ahead.
+    fps : float
+        Camera frames per second (1/s).
+    omega_drive : float
+        Omega, the bottom disk's rate (rad/s); ``omega_norm = omega / |omega_drive|``.
+    center_px : (float, float)
+        Axis (x, y), pixel-centre coordinates (px).
+    mm_per_px : float
+        Scale (mm/px).
+    cell_radius_mm : float
+        R (mm); the last ring ends ``wall_margin_mm`` inside it unless ``r_max_mm`` is given.
+    frame_step : int
+        Camera frames between consecutive frames of `frames` (the stride used to read them).
+    params : PivParams, optional
+    attrs : dict, optional
+        Extra global attributes (experiment, calibration).
+    progress : bool, optional
+        Draw a progress bar (default: when stderr is a terminal).
+
+    Returns
+    -------
+    xarray.Dataset
+        The ``piv.nc`` content (interface.md), with per-ring ``lag_frames`` and
+        ``peak_strength``.
+    """
+    p = params or PivParams()
+    n_frames = len(frames)
+    if n_frames < 2:
+        raise FrameError(f"{n_frames} frame(s): at least one pair of frames is needed")
+    first = frames[0]
+    shape = (int(first.shape[0]), int(first.shape[1]))
+    r_max = p.r_max_mm if p.r_max_mm is not None else cell_radius_mm - p.wall_margin_mm
+    edges = ring_edges(r_max, p.ring_width_mm)
+    grid = polar_grid(
+        center_px,
+        mm_per_px,
+        edges,
+        shape,
+        sample_spacing_px=p.sample_spacing_px,
+        min_wavelength_px=p.min_wavelength_px,
+    )
+    it = frames.iter_frames() if hasattr(frames, "iter_frames") else iter(frames)
+    with Progress(n_frames, "piv", enabled=progress) as bar:
+        acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar)
+    dt = frame_step / fps
+    res = analyse(acc, dt_s=dt, params=p)
+    sense = _sense(res["omega_img"], res["valid"])
+    omega = sense * res["omega_img"]
+    om_d = abs(float(omega_drive))
+    omega0 = sense * res["omega0_img"]
+    r = grid.centers_mm
+    ds = xr.Dataset(
+        {
+            "r_bounds": (
+                ("r", "nv"),
+                np.column_stack([edges[:-1], edges[1:]]),
+                {"units": "mm", "long_name": "inner and outer radius of the ring"},
+            ),
+            "omega": (
+                "r",
+                omega,
+                {"units": "rad s-1", "long_name": "surface angular velocity (driving sense)"},
+            ),
+            "omega_err": (
+                "r",
+                np.where(res["valid"] == 1, res["omega_err"], np.nan),
+                {
+                    "units": "rad s-1",
+                    "long_name": "standard error of omega from the scatter of blocks of pairs",
+                },
+            ),
+            "omega_norm": (
+                "r",
+                omega / om_d,
+                {"units": "1", "long_name": "omega / Omega"},
+            ),
+            "valid": (
+                "r",
+                res["valid"],
+                {"units": "1", "long_name": "1 where the ring was measured, 0 where not"},
+            ),
+            "lag_frames": (
+                "r",
+                res["lag"] * frame_step,
+                {"units": "1", "long_name": "lag used for the ring (camera frames; 0: none)"},
+            ),
+            "peak_strength": (
+                "r",
+                res["strength"],
+                {
+                    "units": "1",
+                    "long_name": "normalized ensemble correlation peak at the lag used",
+                },
+            ),
+            "peak_ratio": (
+                "r",
+                res["ratio"],
+                {"units": "1", "long_name": "second over first correlation peak at the lag used"},
+            ),
+            "omega0": (
+                (),
+                omega0,
+                {
+                    "units": "rad s-1",
+                    "long_name": f"angular velocity of the surface within "
+                    f"{p.omega0_radius_mm:g} mm of the axis",
+                },
+            ),
+            "omega0_err": (
+                (),
+                res["omega0_err"],
+                {"units": "rad s-1", "long_name": "standard error of omega0"},
+            ),
+            "omega0_norm": ((), omega0 / om_d, {"units": "1", "long_name": "omega0 / Omega"}),
+            "omega0_lag_frames": (
+                (),
+                res["omega0_lag"] * frame_step,
+                {"units": "1", "long_name": "lag used for omega0 (camera frames)"},
+            ),
+        },
+        coords={"r": ("r", r, {"units": "mm", "long_name": "ring centre radius"})},
+    )
+    ds.attrs.update(
+        fps=float(fps),
+        omega_drive=float(omega_drive),
+        center_px_x=float(center_px[0]),
+        center_px_y=float(center_px[1]),
+        mm_per_px=float(mm_per_px),
+        cell_radius_mm=float(cell_radius_mm),
+        rotation_sense_on_screen="cw" if sense > 0 else "ccw",
+        n_frames=int(n_frames),
+        frame_step=int(frame_step),
+        software=f"shearzone {__version__}",
+        method="ensemble polar ring cross-correlation (shearzone.piv)",
+    )
+    ds.attrs.update(p.as_attrs())
+    if attrs:
+        ds.attrs.update(attrs)
+    return ds

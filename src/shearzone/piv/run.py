@@ -1,0 +1,168 @@
+"""``run_piv``: a frame folder or video to ``piv.nc``, the one function behind ``shearzone piv``."""
+
+from __future__ import annotations
+
+import dataclasses
+import os
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+from shearzone._files import write_netcdf_atomic
+from shearzone.errors import InputError, OutputExistsError
+from shearzone.experiment import Experiment, merge_overrides, read_experiment
+
+from ._params import PivParams
+from .calibration import calibrate
+from .centre import check_center
+from .frames import FrameSequence
+from .profile import measure_profile
+
+__all__ = ["run_piv"]
+
+_EXP_FIELDS = {f.name for f in dataclasses.fields(Experiment)}
+_PIV_FIELDS = {f.name for f in dataclasses.fields(PivParams)}
+
+
+def _mean_image(frames: FrameSequence, n: int = 5) -> np.ndarray:
+    idx = np.unique(np.linspace(0, len(frames) - 1, min(n, len(frames))).round().astype(int))
+    acc = np.zeros(frames.shape, dtype=np.float64)
+    for i in idx:
+        acc += frames[int(i)]
+    return (acc / len(idx)).astype(np.float32)
+
+
+def run_piv(
+    frames_path: str | os.PathLike[str],
+    *,
+    output: str | os.PathLike[str] | None = None,
+    overwrite: bool = False,
+    experiment: str | os.PathLike[str] | None = None,
+    frame_start: int = 0,
+    frame_stop: int | None = None,
+    frame_step: int = 1,
+    progress: bool | None = None,
+    **overrides: Any,
+) -> xr.Dataset:
+    """Measure omega(r) and omega0 from a frame folder or a video and optionally write ``piv.nc``.
+
+    Parameters
+    ----------
+    frames_path : path-like
+        Frame folder (natural-sorted images) or video file.
+    output : path-like, optional
+        Where to write ``piv.nc`` (atomically); nothing is written on error.
+    overwrite : bool
+        Replace an existing `output`.
+    experiment : path-like, optional
+        An ``experiment.toml``; default: the one in the frame folder (or beside the video).
+    frame_start, frame_stop, frame_step : int
+        Frame range and stride (slice semantics).
+    progress : bool, optional
+        Progress bar on stderr (default: when it is a terminal).
+    **overrides
+        Fields of :class:`~shearzone.experiment.Experiment` (``fps``, ``omega_drive``,
+        ``center_px``, ``mm_per_px``, ``cell_radius_mm``, ...) override the TOML file; fields of
+        :class:`~shearzone.piv.PivParams` (``ring_width_mm``, ...) set the method. None means
+        "not given".
+
+    Returns
+    -------
+    xarray.Dataset
+        The ``piv.nc`` content.
+
+    Raises
+    ------
+    FrameError, CalibrationError, InputError
+        Bad input, with a message naming the file or option.
+    """
+    src = Path(frames_path)
+    if not src.exists():
+        raise InputError(f"{src}: no such frame folder or video")
+    unknown = sorted(set(overrides) - _EXP_FIELDS - _PIV_FIELDS)
+    if unknown:
+        raise InputError(f"unknown option(s): {', '.join(unknown)}")
+    if output is not None:
+        out = Path(output)
+        if out.exists() and not overwrite:
+            raise OutputExistsError(f"{out}: exists; use --force to replace it")
+        if not out.absolute().parent.is_dir():
+            raise InputError(f"{out}: folder {out.absolute().parent} does not exist")
+    if experiment is not None:
+        exp = read_experiment(experiment)
+    elif src.is_dir():
+        exp = read_experiment(src)
+    else:
+        toml = src.parent / "experiment.toml"
+        exp = read_experiment(toml) if toml.exists() else Experiment()
+    exp = merge_overrides(exp, **{k: v for k, v in overrides.items() if k in _EXP_FIELDS})
+    params = PivParams().replace(**{k: v for k, v in overrides.items() if k in _PIV_FIELDS})
+    if exp.fps is None:
+        raise InputError("fps is not given: set it in experiment.toml or with --fps")
+    if exp.omega_drive is None:
+        raise InputError(
+            "omega_drive is not given: set it in experiment.toml or with --omega-drive"
+        )
+    frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
+    if len(frames) < 2:
+        raise InputError(
+            f"{src}: {len(frames)} frame selected; at least one pair of frames is needed"
+        )
+    cal = calibrate(
+        _mean_image(frames) if (exp.center_px is None or exp.mm_per_px is None) else frames[0],
+        cell_radius_mm=exp.cell_radius_mm,
+        center_px=exp.center_px,
+        mm_per_px=exp.mm_per_px,
+    )
+    center = cal.center_px
+    centre_attrs: dict[str, Any] = {}
+    if params.refine_center and exp.center_px is None:
+        chk = check_center(
+            frames, center, cal.mm_per_px, fps=exp.fps, cell_radius_mm=exp.cell_radius_mm
+        )
+        centre_attrs = {
+            "center_check_offset_px_x": chk.offset_px[0],
+            "center_check_offset_px_y": chk.offset_px[1],
+            "center_check_err_px": chk.err_px,
+        }
+        if chk.refined:
+            center = chk.center_px
+            cal = dataclasses.replace(cal, center_px=center, center_source="wall+flow")
+        elif chk.significant:
+            warnings.warn(
+                f"the flow suggests the axis is off the wall centre by "
+                f"({chk.offset_px[0]:.2f}, {chk.offset_px[1]:.2f}) px; not applied",
+                stacklevel=2,
+            )
+    attrs: dict[str, Any] = {
+        "source": str(src),
+        "fill_height_mm": np.nan if exp.fill_height_mm is None else float(exp.fill_height_mm),
+        "pressure_ratio": float(exp.pressure_ratio),
+        "split_radius_mm": float(exp.split_radius_mm),
+        "grain_diameter_mm": float(exp.grain_diameter_mm),
+        "center_source": cal.center_source,
+        "scale_source": cal.scale_source,
+        "wall_radius_px": float(cal.wall_radius_px),
+        "wall_fit_rms_px": float(cal.wall_fit_rms_px),
+        "frame_start": int(frame_start),
+        "frame_stop": -1 if frame_stop is None else int(frame_stop),
+        **centre_attrs,
+    }
+    ds = measure_profile(
+        frames,
+        fps=exp.fps,
+        omega_drive=exp.omega_drive,
+        center_px=center,
+        mm_per_px=cal.mm_per_px,
+        cell_radius_mm=exp.cell_radius_mm,
+        frame_step=frame_step,
+        params=params,
+        attrs=attrs,
+        progress=progress,
+    )
+    if output is not None:
+        write_netcdf_atomic(ds, output)
+    return ds
