@@ -56,6 +56,11 @@ class PivParams:
         the search range; the ring is not valid at that lag.
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
+    omega0_taper_mm : float
+        Width of the linear taper of the central disk's weight about `omega0_radius_mm` (mm); 0
+        is a hard edge. Grains straddling a hard edge are seen only in part, and a grain's
+        texture (its lamp-facing highlight) translates with it instead of turning, so each such
+        grain biases the disk's rotation; a taper about a grain wide makes them count half.
     refine_center : bool
         Check the axis against the flow and refine it (see :func:`check_center`).
     """
@@ -74,6 +79,7 @@ class PivParams:
     max_peak_ratio: float = 0.8
     max_shift_fraction: float = 0.25
     omega0_radius_mm: float = 5.0
+    omega0_taper_mm: float = 2.0
     refine_center: bool = True
 
     def __post_init__(self) -> None:
@@ -119,6 +125,11 @@ class PivParams:
         _check(0 <= self.min_peak_strength < 1, "min_peak_strength must be in [0, 1)")
         _check(0 < self.max_peak_ratio <= 1, "max_peak_ratio must be in (0, 1]")
         _check(0 < self.max_shift_fraction <= 0.5, "max_shift_fraction must be in (0, 0.5]")
+        _check(
+            isinstance(self.omega0_taper_mm, int | float)
+            and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,
+            "omega0_taper_mm must be >= 0 and below twice omega0_radius_mm",
+        )
 
     def replace(self, **changes: Any) -> PivParams:
         """Return a copy with `changes` applied (None values are ignored)."""

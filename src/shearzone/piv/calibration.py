@@ -86,19 +86,16 @@ def _fit_circle(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, np.n
     return cx, cy, r, keep
 
 
-def _coarse_disk(image: np.ndarray) -> tuple[float, float, float]:
-    h, w = image.shape
-    win = max(5, min(h, w) // 60) | 1
-    img = image.astype(np.float32)
-    m = cv2.blur(img, (win, win))
-    m2 = cv2.blur(img * img, (win, win))
-    sd = np.sqrt(np.maximum(m2 - m * m, 0))
-    sd8 = cv2.normalize(sd, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
-    _, mask = cv2.threshold(sd8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
-    mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((win, win), np.uint8))
+def _outer_disk(img: np.ndarray) -> tuple[float, float, float]:
+    """Centre and radius of the bright cell (grains and rim) against a dark surround."""
+    h, w = img.shape
+    win = max(5, min(h, w) // 50) | 1
+    sm = cv2.blur(img, (win, win))
+    sm8 = cv2.normalize(sm, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
+    _, mask = cv2.threshold(sm8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
     n, labels, stats, _ = cv2.connectedComponentsWithStats(mask)
     if n < 2:
-        raise CalibrationError(f"no textured disk of grains found in the frame; {_HINT}")
+        raise CalibrationError(f"no cell found in the frame; {_HINT}")
     big = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     disk = (labels == big).astype(np.uint8)
     contours, _ = cv2.findContours(disk, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
@@ -112,17 +109,29 @@ def _coarse_disk(image: np.ndarray) -> tuple[float, float, float]:
     )
     if ok.sum() < 50:
         raise CalibrationError(
-            f"the cell wall is not visible (the grains reach the frame edge all round); {_HINT}"
+            f"the cell wall is not visible (the surface reaches the frame edge all round); {_HINT}"
         )
     cx, cy, r, keep = _fit_circle(pts[ok, 0], pts[ok, 1])
-    if not (0.1 * min(h, w) < r < 2 * max(h, w)) or keep.sum() < 50:
+    d = np.hypot(pts[ok, 0] - cx, pts[ok, 1] - cy) - r
+    if (
+        not (0.1 * min(h, w) < r < 2 * max(h, w))
+        or keep.sum() < 50
+        or np.median(np.abs(d)) > 0.02 * r
+    ):
         raise CalibrationError(f"no circular cell wall found; {_HINT}")
     return cx, cy, r
 
 
-def find_wall(
-    image: np.ndarray, *, n_rays: int = 1440, search_px: float | None = None
-) -> tuple[float, float, float, float, int]:
+def _sample_rays(img, cx, cy, rho, theta):
+    h, w = img.shape
+    xs = cx + rho[None, :] * np.cos(theta)[:, None]
+    ys = cy + rho[None, :] * np.sin(theta)[:, None]
+    ok = ((xs >= 0) & (ys >= 0) & (xs <= w - 1) & (ys <= h - 1)).all(axis=1)
+    prof = cv2.remap(img, xs.astype(np.float32), ys.astype(np.float32), cv2.INTER_LINEAR)
+    return prof, ok
+
+
+def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, float, float, int]:
     """Find the inner edge of the cell wall in a grey image.
 
     Parameters
@@ -131,65 +140,108 @@ def find_wall(
         Grey frame, or the mean of a few frames.
     n_rays : int
         Rays for the fine edge search.
-    search_px : float, optional
-        Half-width of the fine search band about the coarse edge (px); default 4 % of the
-        coarse radius.
 
     Returns
     -------
     cx, cy, r, rms, n : float, float, float, float, int
-        Centre (px, pixel-centre coordinates), radius (px), RMS fit residual (px), and the number
-        of edge points used.
+        Centre (px, pixel-centre coordinates), radius of the wall's inner edge (px), RMS fit
+        residual (px), and the number of edge points used.
 
     Raises
     ------
     CalibrationError
         No wall could be found; the message asks for ``--center-px`` and ``--mm-per-px``.
+
+    Notes
+    -----
+    1. The bright cell (grains and rim) against the dark surround: Otsu threshold of the smoothed
+       image, outline away from the frame border, circle fit: centre c0 and outer radius R_out.
+    2. The rim is the band inside R_out whose brightness hardly varies around the circle: the
+       angular standard deviation of the image, as a function of radius, rises from the rim's
+       level to the grains' level at the inner edge R_c (coarse, to the sample spacing).
+    3. On each ray the edge is where the profile, walking inwards from the rim, first falls half
+       way from that ray's rim level to the darkest value just inside (the gaps between the
+       grains and the wall), with linear sub-pixel interpolation; a geometric circle fit with
+       3-MAD rejection gives the centre and R. Per-ray levels make the half-way point the
+       middle of the blurred step whatever the lamp's gradient or vignetting.
+    If no rim is seen (a dark wall), the outer edge of the bright region is taken as R.
     """
     img = np.asarray(image, dtype=np.float32)
-    h, w = img.shape
-    cx0, cy0, r0 = _coarse_disk(img)
-    band = search_px if search_px is not None else max(8.0, 0.04 * r0)
-    step = 0.1
-    rho = r0 + np.arange(-band, band + step / 2, step)
+    cx0, cy0, r_out = _outer_disk(img)
     theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
-    xs = cx0 + rho[None, :] * np.cos(theta)[:, None]
-    ys = cy0 + rho[None, :] * np.sin(theta)[:, None]
-    inside = (xs >= 0) & (ys >= 0) & (xs <= w - 1) & (ys <= h - 1)
-    ray_ok = inside.all(axis=1)
-    prof = cv2.remap(img, xs.astype(np.float32), ys.astype(np.float32), cv2.INTER_LINEAR)
-    prof = prof[ray_ok]
-    th = theta[ray_ok]
+    step = 0.25
+    rho = np.arange(0.55 * r_out, 1.0 * r_out, step)
+    prof, ok = _sample_rays(img, cx0, cy0, rho, theta[::2])
+    if ok.sum() < 16:
+        raise CalibrationError(f"too little of the cell wall is inside the frame; {_HINT}")
+    sd = prof[ok].std(axis=0)
+    s_in = float(np.median(sd[rho < 0.8 * r_out]))
+    # walk inwards from just inside the outer edge while the angular scatter stays low
+    j0 = int(np.searchsorted(rho, r_out - max(3.0, 0.01 * r_out)))
+    s_rim = float(np.median(sd[max(0, j0 - 4) : j0 + 1]))
+    r_c = None
+    if s_rim < 0.6 * s_in:
+        thr = 0.5 * (s_rim + s_in)
+        for j in range(j0, 0, -1):
+            if sd[j] > thr:
+                r_c = float(rho[j])
+                break
+    if r_c is None:
+        r_c, rim_w = r_out, 0.0
+    else:
+        rim_w = r_out - r_c
+    if rim_w < 2.0:
+        # no rim: fit the outer edge itself more finely below
+        r_c = r_out
+    band = max(4.0, 0.35 * rim_w) if rim_w >= 2.0 else max(4.0, 0.02 * r_out)
+    fine = 0.1
+    rho_f = np.arange(r_c - 2 * band, r_c + band + fine / 2, fine)
+    prof_f, ok_f = _sample_rays(img, cx0, cy0, rho_f, theta)
+    prof_f = prof_f[ok_f]
+    th = theta[ok_f]
     if len(th) < n_rays // 8:
         raise CalibrationError(f"too little of the cell wall is inside the frame; {_HINT}")
-    n_out = max(3, int(0.25 * band / step))
-    rim = np.median(prof[:, -n_out:], axis=1)  # outermost part of the band: on the rim
-    # grains: the inner part of the band
-    grains = np.median(prof[:, : int(0.5 * band / step)], axis=1)
-    rim_level = float(np.median(rim))
-    grain_level = float(np.median(grains))
-    if abs(rim_level - grain_level) < 1e-6 * max(abs(rim_level), 1.0):
-        raise CalibrationError(f"no contrast between grains and the cell wall; {_HINT}")
-    half = 0.5 * (rim_level + grain_level)
-    sign = 1.0 if rim_level > grain_level else -1.0
+    if rim_w >= 2.0:
+        rim_sel = (rho_f > r_c + 0.3 * band) & (rho_f <= r_c + band)
+    else:  # bright grains inside, dark beyond: the "rim" is the inner side
+        prof_f = prof_f[:, ::-1]
+        rho_f = rho_f[::-1]
+        rim_sel = (rho_f < r_c - 0.3 * band) & (rho_f >= r_c - band)
+    rim_level = np.median(prof_f[:, rim_sel], axis=1)
+    sel_idx = np.nonzero(rim_sel)[0]
+    start = int(sel_idx.min()) if rim_w >= 2.0 else int(sel_idx.max())
     edge = np.full(len(th), np.nan)
-    q = sign * (prof - half)  # > 0 on the rim side
-    start = int(0.9 * (prof.shape[1] - 1))
+    nwin = round(3.0 / fine)
     for j in range(len(th)):
-        row = q[j]
-        if row[start] <= 0:
+        row = prof_f[j]
+        if rim_w >= 2.0:
+            idx = np.arange(start, 0, -1)  # inwards from the rim
+        else:
+            idx = np.arange(start, len(row) - 1)  # inwards = increasing index after reversal
+        vals = row[idx]
+        if not rim_level[j] > vals.min():
             continue
-        below = np.nonzero(row[:start] <= 0)[0]
-        if below.size == 0:
+        lo_val = float(vals.min())
+        m = -1
+        for _ in range(2):  # the second pass uses the darkest value next to the crossing
+            half = 0.5 * (rim_level[j] + lo_val)
+            below = np.nonzero(vals < half)[0]
+            if below.size == 0 or below[0] == 0:
+                m = -1
+                break
+            m = int(below[0])
+            lo_val = float(np.min(vals[m : m + nwin]))
+        if m <= 0:
             continue
-        i = int(below[-1])  # last grain-side sample before the rim
-        f = row[i] / (row[i] - row[i + 1])
-        edge[j] = rho[i] + step * f
-    ok = np.isfinite(edge)
-    if ok.sum() < max(50, len(th) // 4):
+        i_rim, i_in = idx[m - 1], idx[m]
+        a, b = row[i_rim], row[i_in]
+        f = (a - half) / (a - b) if a != b else 0.5
+        edge[j] = rho_f[i_rim] + f * (rho_f[i_in] - rho_f[i_rim])
+    good = np.isfinite(edge)
+    if good.sum() < max(50, len(th) // 4):
         raise CalibrationError(f"the cell wall's edge could not be traced; {_HINT}")
-    ex = cx0 + edge[ok] * np.cos(th[ok])
-    ey = cy0 + edge[ok] * np.sin(th[ok])
+    ex = cx0 + edge[good] * np.cos(th[good])
+    ey = cy0 + edge[good] * np.sin(th[good])
     cx, cy, r, keep = _fit_circle(ex, ey)
     d = np.hypot(ex - cx, ey - cy) - r
     rms = float(np.sqrt(np.mean(d[keep] ** 2)))

@@ -13,6 +13,14 @@ method, exact to first order for small residual shifts), as ``a + b cos theta + 
 Rings where the shift is large enough to see and ``dphi/dr`` small against ``phi / r`` (the rigid
 inner region) each give ``e = (b, c) / (phi / r + dphi/dr)``; their weighted mean and its
 scatter give the offset and its error.
+
+Limitation, measured on synthetic footage: grains lit from one side carry highlights that stay
+towards the lamp while the grains move, so the texture of each grain is displaced slightly off
+its centre; that alone makes a first harmonic equivalent to an axis offset of about 0.5-1 px
+(0.85 px on 1000 px frames lit at 35 degrees), while the wall fit is good to a few hundredths of a
+pixel. The flow therefore only corrects gross errors: the axis is moved when the flow's offset
+exceeds `min_offset_px` (default 1.5 px) and is well measured; smaller offsets are reported in
+the output (``center_check_offset_px_*``) and not applied.
 """
 
 from __future__ import annotations
@@ -44,7 +52,7 @@ class CenterCheck:
     n_rings : int
         Rings that took part.
     significant : bool
-        The offset exceeds three times its error and 0.1 px.
+        The offset exceeds three times its error and `min_offset_px`.
     refined : bool
         The axis was moved.
     """
@@ -65,7 +73,9 @@ def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, rin
     edges = edges[edges >= 2.0]
     shape = sub[0].shape
     grid = polar_grid(center, mm_per_px, edges, shape)
-    p = PivParams(ring_width_mm=ring_mm, n_blocks=2, min_pairs_per_block=1, pair_step_fraction=1)
+    p = PivParams(
+        ring_width_mm=ring_mm, n_blocks=4, min_pairs_per_block=1, pair_step_fraction=1 / 64
+    )
     acc = accumulate_rings(iter(sub), grid, n, params=p)
     res = analyse(acc, dt_s=1.0, params=p)
     r_px = grid.centers_mm / mm_per_px
@@ -140,6 +150,7 @@ def check_center(
     ring_width_mm: float = 2.0,
     max_iter: int = 3,
     refine: bool = True,
+    min_offset_px: float = 1.5,
 ) -> CenterCheck:
     """Measure how far `center_px` is from the axis of the flow, and refine it.
 
@@ -163,6 +174,8 @@ def check_center(
         Refinement passes (each re-unwraps about the corrected axis).
     refine : bool
         Move the axis when the offset is significant and well measured.
+    min_offset_px : float
+        Smallest offset acted upon (px); see the limitation in the module notes.
 
     Returns
     -------
@@ -173,6 +186,7 @@ def check_center(
     first = None
     err = np.nan
     nr = 0
+    total_moved = 0
     for _ in range(max_iter if refine else 1):
         out = _offset_once(
             frames,
@@ -188,11 +202,12 @@ def check_center(
         (ex, ey), err, nr = out
         if first is None:
             first = (ex, ey, err)
-        sig = np.hypot(ex, ey) > max(3 * err, 0.1)
+        sig = np.hypot(ex, ey) > max(3 * err, min_offset_px if total_moved == 0 else 0.2)
         if not (refine and sig and err < 0.25):
             break
         cx, cy = cx - ex, cy - ey
         total += (ex, ey)
+        total_moved += 1
         if np.hypot(ex, ey) < 0.05:
             break
     if first is None:
@@ -201,5 +216,5 @@ def check_center(
         )
     refined = bool(np.any(total != 0))
     offset = (float(total[0]), float(total[1])) if refined else (first[0], first[1])
-    significant = bool(np.hypot(*offset) > max(3 * first[2], 0.1))
+    significant = bool(np.hypot(*offset) > max(3 * first[2], min_offset_px))
     return CenterCheck((cx, cy), offset, float(err), nr, significant, refined)

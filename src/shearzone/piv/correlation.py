@@ -82,7 +82,8 @@ def lag_schedule(
 
     Lags double (1, 2, 4, 8, ...). Pairs of lag L are
     ``(t, t + L)`` for ``t = 0, step, 2 step, ...`` with ``step = max(1, round(L *
-    pair_step_fraction))``; a lag is kept only when its pairs fill every block with at least
+    pair_step_fraction))`` (smaller when that
+    would leave too few pairs); a lag is kept only when its pairs fill every block with at least
     `min_pairs_per_block`.
     """
     out = []
@@ -91,7 +92,10 @@ def lag_schedule(
     for lag in cand:
         if lag > top:
             break
-        step = max(1, round(lag * pair_step_fraction))
+        need = n_blocks * min_pairs_per_block
+        step = max(
+            1, min(round(lag * pair_step_fraction), (n_frames - 1 - lag) // max(need - 1, 1))
+        )
         n_pairs = (n_frames - 1 - lag) // step + 1
         if n_pairs >= n_blocks * min_pairs_per_block:
             out.append((lag, step, n_pairs))

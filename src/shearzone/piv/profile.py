@@ -45,7 +45,14 @@ from .correlation import (
 )
 from .polar import RingGrid, polar_grid, ring_spectra
 
-__all__ = ["RingAccumulator", "accumulate_rings", "measure_profile", "ring_edges"]
+__all__ = [
+    "RingAccumulator",
+    "accumulate_rings",
+    "analyse",
+    "grain_sampling_error",
+    "measure_profile",
+    "ring_edges",
+]
 
 
 def ring_edges(r_max_mm: float, ring_width_mm: float) -> np.ndarray:
@@ -213,7 +220,7 @@ def _estimate(
         not pk.at_edge
         and pk.strength >= p.min_peak_strength
         and pk.ratio <= p.max_peak_ratio
-        and nbk >= max(3, cross_blocks.shape[0] // 2)
+        and nbk >= max(2, (cross_blocks.shape[0] + 1) // 2)
         and np.isfinite(err)
     )
     return _LagEstimate(pk.shift_rad, err, pk.strength, pk.ratio, bool(ok))
@@ -305,7 +312,13 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
         out["ratio"][i] = e.ratio
         out["valid"][i] = 1
     # omega0: the central disk as one rigid body
-    disk = [i for i in range(n) if g.edges_mm[i + 1] <= p.omega0_radius_mm + 1e-9]
+    # rings of the disk, with a linear taper of width omega0_taper_mm about its edge
+    r0, tap = p.omega0_radius_mm, p.omega0_taper_mm
+    if tap > 0:
+        taper = np.clip((r0 + tap / 2 - rc) / tap, 0.0, 1.0)
+    else:
+        taper = (g.edges_mm[1:] <= r0 + 1e-9).astype(float)
+    disk = [i for i in range(n) if taper[i] > 0]
     out.update(omega0_img=np.nan, omega0_err=np.nan, omega0_lag=0, omega0_strength=np.nan)
     if disk and all(g.inside[i] for i in disk):
         nk0 = max(int(g.n_k[i]) for i in disk)
@@ -315,8 +328,8 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
         cb = np.zeros((len(acc.lags), acc.cross.shape[1], nk0), dtype=np.complex128)
         for i in disk:
             o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
-            cb[:, :, : o1 - o0] += acc.cross[:, :, o0:o1] * weights[i]
-            pw0 += float(np.dot(weights[i], acc.power[o0:o1]))
+            cb[:, :, : o1 - o0] += acc.cross[:, :, o0:o1] * (weights[i] * taper[i])
+            pw0 += taper[i] * float(np.dot(weights[i], acc.power[o0:o1]))
         ests = [_estimate(cb[li], acc.n_pairs[li], w0, pw0, p) for li in range(len(acc.lags))]
         ch = _choose(ests, acc.lags, dt_s)
         if ch is not None:
@@ -325,6 +338,63 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
             out["omega0_err"] = err
             out["omega0_lag"] = int(acc.lags[li])
             out["omega0_strength"] = ests[li].strength
+    return out
+
+
+def grain_sampling_error(
+    edges_mm: np.ndarray,
+    omega: np.ndarray,
+    valid: np.ndarray,
+    *,
+    grain_diameter_mm: float,
+    packing_fraction: float = 0.8,
+) -> np.ndarray:
+    """The part of the error of omega that comes from which grains a ring happens to see.
+
+    A ring does not see the flow at its centre radius but the grains that overlap it, whose
+    centres lie up to half a grain diameter beyond its edges, each turning at omega of its own
+    radius. With N grains overlapping a ring of width w, the mean radius of what the ring sees
+    scatters about the ring centre by about ``(w + d) / sqrt(12 N)``, so omega scatters by
+    ``|d omega / dr|`` times that. The same grains are seen in every block of pairs (unless they
+    rearrange), so the block scatter cannot see this error; it is added in quadrature.
+
+    Parameters
+    ----------
+    edges_mm : ndarray, shape (n + 1,)
+        Ring edges (mm).
+    omega : ndarray, shape (n,)
+        Measured angular velocity (any unit; the result has the same unit).
+    valid : ndarray, shape (n,)
+        1 where `omega` is measured.
+    grain_diameter_mm : float
+        Mean grain diameter d (mm).
+    packing_fraction : float
+        Area fraction of the surface covered by grains (1).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The error per ring (0 where the profile is flat; NaN where not valid).
+    """
+    r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    w = np.diff(edges_mm)
+    d = grain_diameter_mm
+    ok = valid == 1
+    out = np.full(len(r), np.nan)
+    if ok.sum() < 3:
+        return out
+    om = np.interp(r, r[ok], omega[ok])
+    # slope over about a grain diameter, the scale the ring actually averages over
+    kern = max(1, round(d / float(np.median(w))))
+    if kern > 1:
+        pad = np.pad(om, kern, mode="edge")
+        om = np.convolve(pad, np.ones(2 * kern + 1) / (2 * kern + 1), mode="same")[kern:-kern]
+    slope = np.gradient(om, r)
+    outer = edges_mm[1:] + d / 2
+    inner = np.maximum(edges_mm[:-1] - d / 2, 0.0)
+    n_grains = np.maximum(packing_fraction * (outer**2 - inner**2) / (d * d / 4), 1.0)
+    sig_r = (w + d) / np.sqrt(12.0 * n_grains)
+    out[ok] = np.abs(slope[ok]) * sig_r[ok]
     return out
 
 
@@ -347,6 +417,7 @@ def measure_profile(
     center_px: tuple[float, float],
     mm_per_px: float,
     cell_radius_mm: float = 100.0,
+    grain_diameter_mm: float = 2.0,
     frame_step: int = 1,
     params: PivParams | None = None,
     attrs: dict[str, Any] | None = None,
@@ -369,6 +440,8 @@ def measure_profile(
         Scale (mm/px).
     cell_radius_mm : float
         R (mm); the last ring ends ``wall_margin_mm`` inside it unless ``r_max_mm`` is given.
+    grain_diameter_mm : float
+        Mean grain diameter (mm), for the grain-sampling part of ``omega_err``.
     frame_step : int
         Camera frames between consecutive frames of `frames` (the stride used to read them).
     params : PivParams, optional
@@ -406,6 +479,10 @@ def measure_profile(
     res = analyse(acc, dt_s=dt, params=p)
     sense = _sense(res["omega_img"], res["valid"])
     omega = sense * res["omega_img"]
+    err_grain = grain_sampling_error(
+        edges, omega, res["valid"], grain_diameter_mm=grain_diameter_mm
+    )
+    omega_err = np.sqrt(res["omega_err"] ** 2 + err_grain**2)
     om_d = abs(float(omega_drive))
     omega0 = sense * res["omega0_img"]
     r = grid.centers_mm
@@ -423,10 +500,27 @@ def measure_profile(
             ),
             "omega_err": (
                 "r",
+                np.where(res["valid"] == 1, omega_err, np.nan),
+                {
+                    "units": "rad s-1",
+                    "long_name": "standard error of omega: scatter of blocks of pairs and "
+                    "grain sampling, in quadrature",
+                },
+            ),
+            "omega_err_blocks": (
+                "r",
                 np.where(res["valid"] == 1, res["omega_err"], np.nan),
                 {
                     "units": "rad s-1",
                     "long_name": "standard error of omega from the scatter of blocks of pairs",
+                },
+            ),
+            "omega_err_grains": (
+                "r",
+                err_grain,
+                {
+                    "units": "rad s-1",
+                    "long_name": "error of omega from the finite number of grains in the ring",
                 },
             ),
             "omega_norm": (

@@ -158,6 +158,7 @@ def run_piv(
         center_px=center,
         mm_per_px=cal.mm_per_px,
         cell_radius_mm=exp.cell_radius_mm,
+        grain_diameter_mm=exp.grain_diameter_mm,
         frame_step=frame_step,
         params=params,
         attrs=attrs,
