@@ -156,9 +156,9 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, f
     -----
     1. The bright cell (grains and rim) against the dark surround: Otsu threshold of the smoothed
        image, outline away from the frame border, circle fit: centre c0 and outer radius R_out.
-    2. The rim is the band inside R_out whose brightness hardly varies around the circle: the
-       angular standard deviation of the image, as a function of radius, rises from the rim's
-       level to the grains' level at the inner edge R_c (coarse, to the sample spacing).
+    2. The rim is the band inside R_out without the dark gaps between grains: the share of
+       samples darker than half of each ray's bright level, as a function of radius, rises from
+       the rim's to the grains' at the inner edge R_c (coarse, to the sample spacing).
     3. On each ray the edge is where the profile, walking inwards from the rim, first falls half
        way from that ray's rim level to the darkest value just inside (the gaps between the
        grains and the wall), with linear sub-pixel interpolation; a geometric circle fit with
@@ -174,16 +174,19 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, f
     prof, ok = _sample_rays(img, cx0, cy0, rho, theta[::2])
     if ok.sum() < 16:
         raise CalibrationError(f"too little of the cell wall is inside the frame; {_HINT}")
-    sd = prof[ok].std(axis=0)
-    s_in = float(np.median(sd[rho < 0.8 * r_out]))
-    # walk inwards from just inside the outer edge while the angular scatter stays low
+    prof = prof[ok]
+    # per ray, the share of dark samples (the gaps between grains): none on the rim
+    outer = (rho > 0.9 * r_out) & (rho < r_out - 2.0)
+    bright = np.percentile(prof[:, outer], 95, axis=1)
+    dark = (prof < 0.5 * bright[:, None]).mean(axis=0)
+    f_in = float(np.median(dark[rho < 0.8 * r_out]))
     j0 = int(np.searchsorted(rho, r_out - max(3.0, 0.01 * r_out)))
-    s_rim = float(np.median(sd[max(0, j0 - 4) : j0 + 1]))
+    f_rim = float(np.median(dark[max(0, j0 - 4) : j0 + 1]))
     r_c = None
-    if s_rim < 0.6 * s_in:
-        thr = 0.5 * (s_rim + s_in)
+    if f_rim < 0.3 * f_in:
+        thr = 0.5 * (f_rim + f_in)
         for j in range(j0, 0, -1):
-            if sd[j] > thr:
+            if dark[j] > thr:
                 r_c = float(rho[j])
                 break
     if r_c is None:
@@ -211,7 +214,9 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, f
     sel_idx = np.nonzero(rim_sel)[0]
     start = int(sel_idx.min()) if rim_w >= 2.0 else int(sel_idx.max())
     edge = np.full(len(th), np.nan)
+    clear = np.zeros(len(th), dtype=bool)
     nwin = round(3.0 / fine)
+    n_clear_lo, n_clear_hi = round(1.0 / fine), round(2.5 / fine)
     for j in range(len(th)):
         row = prof_f[j]
         if rim_w >= 2.0:
@@ -237,6 +242,13 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, f
         a, b = row[i_rim], row[i_in]
         f = (a - half) / (a - b) if a != b else 0.5
         edge[j] = rho_f[i_rim] + f * (rho_f[i_in] - rho_f[i_rim])
+        # keep rays where a clear gap (>= 2 px of dark) lies inside the edge: where a grain
+        # touches the wall, its blurred dark rim spills over the edge and moves the crossing out
+        plateau = vals[m + n_clear_lo : m + n_clear_hi]
+        clear[j] = plateau.size > 0 and bool(np.all(plateau < lo_val + 0.25 * (half - lo_val) * 2))
+    use_clear = clear & np.isfinite(edge)
+    if use_clear.sum() >= max(50, len(th) // 8):
+        edge = np.where(use_clear, edge, np.nan)
     good = np.isfinite(edge)
     if good.sum() < max(50, len(th) // 4):
         raise CalibrationError(f"the cell wall's edge could not be traced; {_HINT}")

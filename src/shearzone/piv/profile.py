@@ -222,6 +222,7 @@ def _estimate(
         and pk.ratio <= p.max_peak_ratio
         and nbk >= max(2, (cross_blocks.shape[0] + 1) // 2)
         and np.isfinite(err)
+        and err > 0
     )
     return _LagEstimate(pk.shift_rad, err, pk.strength, pk.ratio, bool(ok))
 

@@ -100,13 +100,13 @@ def run_piv(
         exp = read_experiment(toml) if toml.exists() else Experiment()
     exp = merge_overrides(exp, **{k: v for k, v in overrides.items() if k in _EXP_FIELDS})
     params = PivParams().replace(**{k: v for k, v in overrides.items() if k in _PIV_FIELDS})
+    frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
     if exp.fps is None:
         raise InputError("fps is not given: set it in experiment.toml or with --fps")
     if exp.omega_drive is None:
         raise InputError(
             "omega_drive is not given: set it in experiment.toml or with --omega-drive"
         )
-    frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
     if len(frames) < 2:
         raise InputError(
             f"{src}: {len(frames)} frame selected; at least one pair of frames is needed"

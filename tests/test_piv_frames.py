@@ -1,0 +1,96 @@
+"""Frame reading: natural order, bit depth, colour, bad files, laziness."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from shearzone.errors import FrameError
+from shearzone.piv import FrameSequence, list_frames, to_gray
+
+
+def _write(folder: Path, names: list[str], img: np.ndarray) -> None:
+    folder.mkdir(exist_ok=True)
+    for name in names:
+        assert cv2.imwrite(str(folder / name), img)
+
+
+def test_natural_sort(tmp_path: Path) -> None:
+    img = np.zeros((8, 8), np.uint8)
+    _write(tmp_path, ["f10.png", "f2.png", "f1.png"], img)
+    (tmp_path / "readme.txt").write_text("x")
+    assert [p.name for p in list_frames(tmp_path)] == ["f1.png", "f2.png", "f10.png"]
+
+
+def test_sixteen_bit_tiff_kept(tmp_path: Path) -> None:
+    img = (np.arange(64, dtype=np.uint16).reshape(8, 8) * 1000).astype(np.uint16)
+    _write(tmp_path, ["a.tif"], img)
+    frames = FrameSequence(tmp_path)
+    got = frames[0]
+    assert got.dtype == np.float32
+    np.testing.assert_array_equal(got, img.astype(np.float32))  # not squeezed to 8 bits
+
+
+def test_colour_made_grey(tmp_path: Path, rng: np.random.Generator) -> None:
+    img = rng.integers(0, 255, (8, 8, 3), dtype=np.uint8)
+    _write(tmp_path, ["a.png"], img)
+    got = FrameSequence(tmp_path)[0]
+    assert got.shape == (8, 8)
+    np.testing.assert_allclose(got, cv2.cvtColor(img, cv2.COLOR_BGR2GRAY), atol=0.5)
+    assert to_gray(img[:, :, :1]).shape == (8, 8)
+
+
+def test_range_and_stride(tmp_path: Path) -> None:
+    for i in range(10):
+        _write(tmp_path, [f"frame{i}.png"], np.full((4, 4), i * 10, np.uint8))
+    frames = FrameSequence(tmp_path, start=1, stop=9, step=3)
+    assert len(frames) == 3
+    assert [float(f[0, 0]) for f in frames.iter_frames()] == [10.0, 40.0, 70.0]
+
+
+def test_empty_folder(tmp_path: Path) -> None:
+    with pytest.raises(FrameError, match="no frames"):
+        FrameSequence(tmp_path)
+
+
+def test_corrupt_frame_named(tmp_path: Path) -> None:
+    _write(tmp_path, ["f1.png", "f2.png"], np.zeros((8, 8), np.uint8))
+    (tmp_path / "f3.png").write_bytes(b"not a png at all")
+    frames = FrameSequence(tmp_path)
+    with pytest.raises(FrameError, match=r"f3\.png"):
+        list(frames.iter_frames())
+
+
+def test_mixed_sizes_named(tmp_path: Path) -> None:
+    _write(tmp_path, ["f1.png"], np.zeros((8, 8), np.uint8))
+    _write(tmp_path, ["f2.png"], np.zeros((8, 9), np.uint8))
+    with pytest.raises(FrameError, match=r"f2\.png.*mixed sizes"):
+        list(FrameSequence(tmp_path).iter_frames(prefetch=0))
+
+
+def test_reader_is_lazy_and_bounded(tmp_path: Path) -> None:
+    """Only a few frames are decoded ahead; stopping early stops the reader thread."""
+    for i in range(40):
+        _write(tmp_path, [f"f{i}.png"], np.full((16, 16), i, np.uint8))
+    frames = FrameSequence(tmp_path)
+    it = frames.iter_frames(prefetch=2)
+    first = next(it)
+    assert float(first[0, 0]) == 0.0
+    it.close()  # must not hang
+
+
+def test_video_file(tmp_path: Path) -> None:
+    path = tmp_path / "clip.avi"
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (32, 24))
+    if not writer.isOpened():
+        pytest.skip("no video encoder in this OpenCV build")
+    for i in range(6):
+        writer.write(np.full((24, 32, 3), 40 * i, np.uint8))
+    writer.release()
+    frames = FrameSequence(path, step=2)
+    assert len(frames) == 3
+    vals = [float(f.mean()) for f in frames.iter_frames()]
+    np.testing.assert_allclose(vals, [0, 80, 160], atol=6)

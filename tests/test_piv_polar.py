@@ -1,0 +1,147 @@
+"""Polar unwrapping, the sub-pixel peak, and the bias of the interpolation (measured here)."""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import pytest
+import scipy.fft
+
+from shearzone.piv import correlation_peak, polar_grid, ring_spectra, unwrap_polar
+from shearzone.piv.correlation import accumulate_pair, lag_schedule
+
+
+def _blobs(rng: np.random.Generator, size: int, center: tuple[float, float], n: int = 2500):
+    """Gaussian blobs (sigma 1.5-3 px) at polar positions: renderable exactly at any rotation."""
+    rad = np.sqrt(rng.uniform(0, (0.45 * size) ** 2, n))
+    ang = rng.uniform(0, 2 * np.pi, n)
+    sig = rng.uniform(1.5, 3.0, n)
+    amp = rng.uniform(0.5, 1.0, n)
+
+    def render(alpha: float) -> np.ndarray:
+        img = np.zeros((size, size), np.float32)
+        x = center[0] + rad * np.cos(ang + alpha)
+        y = center[1] + rad * np.sin(ang + alpha)
+        for xi, yi, si, ai in zip(x, y, sig, amp, strict=True):
+            x0, y0 = int(xi) - 16, int(yi) - 16
+            xx = np.arange(x0, x0 + 33)
+            yy = np.arange(y0, y0 + 33)
+            g = ai * np.exp(-((xx[None, :] - xi) ** 2 + (yy[:, None] - yi) ** 2) / (2 * si * si))
+            img[max(y0, 0) : y0 + 33, max(x0, 0) : x0 + 33] += g[max(-y0, 0) :, max(-x0, 0) :]
+        return img
+
+    return render
+
+
+@pytest.mark.parametrize("frac", [0.0, 0.1, 0.25, 0.5, 0.77])
+def test_peak_is_exact_for_a_circular_shift(frac: float, rng: np.random.Generator) -> None:
+    """Newton on the correlation polynomial has no peak-shape bias at any sub-sample offset."""
+    n = 256
+    sig = scipy.fft.irfft(
+        scipy.fft.rfft(rng.standard_normal(n)) * np.exp(-np.arange(n // 2 + 1) / 30), n
+    )
+    shift = 3 + frac  # samples
+    k = np.arange(n // 2 + 1)
+    a = scipy.fft.rfft(sig)
+    b = a * np.exp(-2j * np.pi * k * shift / n)
+    w = ((k >= 1) & (k < n // 2)).astype(float)
+    cross = np.conj(a) * b
+    pk = correlation_peak(cross, w, float(np.sum(w * np.abs(a) ** 2)))
+    assert pk.converged and not pk.at_edge
+    assert pk.shift_rad == pytest.approx(2 * np.pi * shift / n, abs=1e-10)
+    assert pk.strength == pytest.approx(1.0, abs=1e-9)
+
+
+def test_peak_flags_edge_and_ambiguity() -> None:
+    n = 64
+    k = np.arange(n // 2 + 1)
+    w = ((k >= 1) & (k < n // 2)).astype(float)
+    # a shift of almost half a turn is outside a quarter-turn search range
+    cross = np.exp(-2j * np.pi * k * 0.45)
+    pk = correlation_peak(cross, w, float(w.sum()), max_shift_fraction=0.25)
+    assert pk.at_edge
+    # a texture periodic at 4 samples has four equal peaks
+    cross = np.zeros(n // 2 + 1, complex)
+    cross[16] = 1.0
+    pk = correlation_peak(cross, w, 1.0)
+    assert pk.ratio > 0.99
+
+
+def test_lag_schedule() -> None:
+    sched = lag_schedule(60, n_blocks=8, min_pairs_per_block=2, pair_step_fraction=1 / 8)
+    lags = [s[0] for s in sched]
+    assert lags == [1, 2, 4, 8, 16, 32]
+    assert all(n >= 16 for _, _, n in sched)
+    assert lag_schedule(10, n_blocks=8, min_pairs_per_block=2) == []
+
+
+def test_grid_geometry() -> None:
+    g = polar_grid((50.0, 40.0), 0.5, np.arange(0, 11.0, 1.0), (81, 101))
+    assert g.n_rings == 10
+    assert np.all(g.inside)
+    img = np.fromfunction(lambda y, x: x + 0 * y, (81, 101), dtype=np.float32)
+    strips = unwrap_polar(img, g)
+    # x along a row of ring 3 follows cx + r cos(theta) (pixel-centre convention)
+    row = strips[3][0]
+    r = g.row_radius_px[g.ring_rows(3)][0]
+    theta = 2 * np.pi * np.arange(len(row)) / len(row)
+    np.testing.assert_allclose(row, 50.0 + r * np.cos(theta), atol=1e-3)
+    g2 = polar_grid((5.0, 40.0), 0.5, np.arange(0, 11.0, 1.0), (81, 101))
+    assert not g2.inside[-1]
+
+
+def _relative_errors(render, grid, alpha, interpolation, min_wavelength_px, rings):
+    a_img, b_img = render(0.0), render(alpha)
+
+    def spec(img):
+        out = np.empty(grid.n_spec, np.complex64)
+        for i, st in enumerate(unwrap_polar(img, grid, interpolation=interpolation)):
+            nk = int(grid.n_k[i])
+            o = int(grid.spec_offset[grid.row_start[i]])
+            out[o : o + st.shape[0] * nk] = scipy.fft.rfft(st, axis=1)[:, :nk].ravel()
+        return out
+
+    acc = np.zeros(int(grid.ring_offset[-1]), complex)
+    accumulate_pair(acc, spec(a_img), spec(b_img), grid)
+    errs = []
+    for i in rings:
+        c = acc[grid.ring_offset[i] : grid.ring_offset[i + 1]]
+        k = np.arange(len(c))
+        rc = grid.centers_mm[i] / grid.mm_per_px
+        w = ((k >= 1) & (k <= 2 * np.pi * rc / min_wavelength_px)).astype(float)
+        errs.append(correlation_peak(c, w, 1.0).shift_rad / alpha - 1)
+    return np.array(errs)
+
+
+def test_interpolation_bias_measured(rng: np.random.Generator) -> None:
+    """Exact rotations of a blob texture, unwrapped by bilinear and by OpenCV's bicubic remap.
+
+    Measured here (300 px frame, shifts of 0.25 px at r = 100 px): relative errors of the shift
+    of a few 1e-4 with bilinear sampling and the 5 px band used by default, and bicubic worse
+    than bilinear, as piv.md reports. The bounds are about 3x the measured values.
+    """
+    size = 300
+    center = (149.3, 150.4)
+    render = _blobs(rng, size, center)
+    grid = polar_grid(center, 0.5, np.arange(5.0, 66.0, 5.0), (size, size), min_wavelength_px=5)
+    alpha = 0.25 / 100.0
+    rings = list(range(grid.n_rings))
+    lin = _relative_errors(render, grid, alpha, cv2.INTER_LINEAR, 5.0, rings)
+    cub = _relative_errors(render, grid, alpha, cv2.INTER_CUBIC, 3.0, rings)
+    assert np.sqrt(np.mean(lin**2)) < 2e-3
+    assert np.abs(lin).max() < 5e-3
+    assert np.sqrt(np.mean(cub**2)) > np.sqrt(np.mean(lin**2))
+
+
+def test_ring_spectra_layout(rng: np.random.Generator) -> None:
+    g = polar_grid((30.0, 30.0), 1.0, np.arange(0, 25.0, 4.0), (61, 61))
+    img = rng.random((61, 61)).astype(np.float32)
+    spec = ring_spectra(img, g)
+    strips = unwrap_polar(img, g)
+    i = 3
+    o = int(g.spec_offset[g.row_start[i]])
+    nk = int(g.n_k[i])
+    want = np.fft.rfft(strips[i], axis=1)[:, :nk]
+    np.testing.assert_allclose(
+        spec[o : o + want.size].reshape(want.shape), want, rtol=1e-4, atol=1e-3
+    )
