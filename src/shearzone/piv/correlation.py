@@ -19,7 +19,14 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["PeakResult", "accumulate_pair", "accumulate_power", "correlation_peak", "lag_schedule"]
+__all__ = [
+    "PeakResult",
+    "accumulate_pair",
+    "accumulate_pairs",
+    "accumulate_power",
+    "correlation_peak",
+    "lag_schedule",
+]
 
 
 @numba.njit(parallel=True, cache=True, fastmath=False)
@@ -49,6 +56,75 @@ def _pow(acc, a, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover 
             for k in range(nk):
                 x = a[s + k]
                 acc[o + k] += x.real * x.real + x.imag * x.imag
+
+
+@numba.njit(parallel=True, cache=True, fastmath=True)
+def _mac_multi(
+    cross, power, store, slot_a, target, slot_b, row_start, spec_offset, ring_offset, n_k
+):  # pragma: no cover - numba
+    """For every pair j: cross[target[j]] += sum_rows conj(store[slot_a[j]]) store[slot_b];
+    and power += sum_rows |store[slot_b]|^2 (one pass over the current frame's spectrum)."""
+    n_rings = len(n_k)
+    n_p = len(slot_a)
+    for i in numba.prange(n_rings):
+        nk = n_k[i]
+        o = ring_offset[i]
+        for row in range(row_start[i], row_start[i + 1]):
+            s = spec_offset[row]
+            yb = store[slot_b, s : s + nk]
+            for k in range(nk):
+                y = yb[k]
+                power[o + k] += y.real * y.real + y.imag * y.imag
+            for j in range(n_p):
+                xa = store[slot_a[j], s : s + nk]
+                cj = cross[target[j], o : o + nk]
+                for k in range(nk):
+                    x = xa[k]
+                    y = yb[k]
+                    cj[k] += complex(
+                        x.real * y.real + x.imag * y.imag, x.real * y.imag - x.imag * y.real
+                    )
+
+
+def accumulate_pairs(
+    cross: np.ndarray,
+    power: np.ndarray,
+    store: np.ndarray,
+    slot_a: np.ndarray,
+    target: np.ndarray,
+    slot_b: int,
+    grid,
+) -> None:
+    """Accumulate several pairs that share their later frame, and that frame's power, at once.
+
+    Parameters
+    ----------
+    cross : ndarray of complex128, shape (n_targets, grid.ring_offset[-1])
+        Accumulators; pair j adds to row ``target[j]``.
+    power : ndarray of float64, shape (grid.ring_offset[-1],)
+        Power accumulator of the later frames.
+    store : ndarray of complex64, shape (n_slots, grid.n_spec)
+        Row spectra of the frames kept.
+    slot_a : ndarray of int
+        Store slot of each pair's earlier frame.
+    target : ndarray of int
+        Accumulator row of each pair.
+    slot_b : int
+        Store slot of the later (current) frame.
+    grid : RingGrid
+    """
+    _mac_multi(
+        cross,
+        power,
+        store,
+        np.asarray(slot_a, dtype=np.int64),
+        np.asarray(target, dtype=np.int64),
+        int(slot_b),
+        grid.row_start,
+        grid.spec_offset,
+        grid.ring_offset,
+        grid.n_k,
+    )
 
 
 def accumulate_pair(acc: np.ndarray, a: np.ndarray, b: np.ndarray, grid) -> None:

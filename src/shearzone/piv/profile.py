@@ -28,6 +28,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import cv2
 import numpy as np
 import xarray as xr
 
@@ -37,8 +38,7 @@ from shearzone.errors import FrameError, InputError
 
 from ._params import PivParams
 from .correlation import (
-    accumulate_pair,
-    accumulate_power,
+    accumulate_pairs,
     correlation_peak,
     lag_schedule,
     refine_peak,
@@ -53,6 +53,9 @@ __all__ = [
     "measure_profile",
     "ring_edges",
 ]
+
+
+MAX_STORE_BYTES = 3 * 2**30  # frames' spectra kept for long lags
 
 
 def ring_edges(r_max_mm: float, ring_width_mm: float) -> np.ndarray:
@@ -141,31 +144,48 @@ def accumulate_rings(
                 best = max(best, t + lag)
         return best
 
-    store: dict[int, np.ndarray] = {}
+    # how many frames must be kept at once (simulated; cheap)
+    until_all = [last_use(t) for t in range(n_frames)]
+    alive = np.zeros(n_frames + 1, dtype=np.int64)
+    for t0, u in enumerate(until_all):
+        if u > t0:
+            alive[t0] += 1
+            alive[u] -= 1
+    n_slots = int(np.cumsum(alive).max()) + 1
+    need = n_slots * grid.n_spec * 8
+    if need > MAX_STORE_BYTES:
+        raise InputError(
+            f"keeping {n_slots} frames' spectra needs {need / 2**30:.1f} GiB; "
+            "lower --max-lag-frames or use a coarser --ring-width-mm/--step"
+        )
+    store = np.empty((n_slots, grid.n_spec), dtype=np.complex64)
+    free = list(range(n_slots))
+    slot_of: dict[int, int] = {}
     until: dict[int, int] = {}
-    free: list[np.ndarray] = []
+    flat_cross = cross.reshape(len(sched) * nb, nrs)
     work = np.empty(grid.map_x.shape, dtype=np.float32)
     t = -1
     for t, frame in enumerate(frames):
         if t >= n_frames:
             raise InputError("internal: more frames than announced")
-        buf = free.pop() if free else np.empty(grid.n_spec, dtype=np.complex64)
-        spec = ring_spectra(frame, grid, out=buf, work=work)
-        accumulate_power(power, spec, grid)
+        sb = free.pop()
+        ring_spectra(frame, grid, out=store[sb], work=work)
+        slots, targets = [], []
         for li, (lag, step, npl) in enumerate(sched):
             tp = t - lag
             if tp >= 0 and tp % step == 0:
                 b = (tp // step) * nb // npl
-                accumulate_pair(cross[li, b], store[tp], spec, grid)
+                slots.append(slot_of[tp])
+                targets.append(li * nb + b)
                 n_pairs[li, b] += 1
-        u = last_use(t)
-        if u > t:
-            store[t] = spec
-            until[t] = u
+        accumulate_pairs(flat_cross, power, store, slots, targets, sb, grid)
+        if until_all[t] > t:
+            slot_of[t] = sb
+            until[t] = until_all[t]
         else:
-            free.append(spec)
+            free.append(sb)
         for old in [k for k, v in until.items() if v <= t]:
-            free.append(store.pop(old))
+            free.append(slot_of.pop(old))
             del until[old]
         if progress is not None:
             progress.update()
@@ -474,8 +494,15 @@ def measure_profile(
         min_wavelength_px=p.min_wavelength_px,
     )
     it = frames.iter_frames() if hasattr(frames, "iter_frames") else iter(frames)
-    with Progress(n_frames, "piv", enabled=progress) as bar:
-        acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar)
+    # two cores: one decodes frames (reader thread), the other unwraps; numba's kernel uses
+    # both between frames. OpenCV's own remap threads would only fight the reader.
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        with Progress(n_frames, "piv", enabled=progress) as bar:
+            acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar)
+    finally:
+        cv2.setNumThreads(threads)
     dt = frame_step / fps
     res = analyse(acc, dt_s=dt, params=p)
     sense = _sense(res["omega_img"], res["valid"])
