@@ -54,6 +54,9 @@ class PivParams:
     max_shift_fraction : float
         Peaks farther than this fraction of the circumference (each way) count as at the edge of
         the search range; the ring is not valid at that lag.
+    min_texture_fraction : float
+        A ring whose texture (standard deviation of the intensity in the band used) is below
+        this fraction of the median ring's is not measured (flat, blank or saturated).
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -78,6 +81,7 @@ class PivParams:
     min_peak_strength: float = 0.15
     max_peak_ratio: float = 0.8
     max_shift_fraction: float = 0.25
+    min_texture_fraction: float = 0.03
     omega0_radius_mm: float = 5.0
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -125,6 +129,7 @@ class PivParams:
         _check(0 <= self.min_peak_strength < 1, "min_peak_strength must be in [0, 1)")
         _check(0 < self.max_peak_ratio <= 1, "max_peak_ratio must be in (0, 1]")
         _check(0 < self.max_shift_fraction <= 0.5, "max_shift_fraction must be in (0, 0.5]")
+        _check(0 <= self.min_texture_fraction < 1, "min_texture_fraction must be in [0, 1)")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

@@ -307,12 +307,21 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
     }
     rc = g.centers_mm
     weights = []
+    texture = np.zeros(n)  # band variance of the texture per sample (counts^2)
     for i in range(n):
         o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
         w = _band_weights(o1 - o0, rc[i], g.mm_per_px, p)
         weights.append(w)
+        texture[i] = 2 * float(np.dot(w, acc.power[o0:o1])) / (g.n_rows[i] * g.n_theta[i] ** 2)
+    tex_ref = float(np.median(texture[g.inside])) if g.inside.any() else 0.0
+    out["texture"] = texture
+    for i in range(n):
+        o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
+        w = weights[i]
         if not g.inside[i] or w.sum() == 0:
             continue
+        if texture[i] < (p.min_texture_fraction**2) * tex_ref:
+            continue  # no texture: a flat, saturated or blank ring
         pw = float(np.dot(w, acc.power[o0:o1]))
         ests = [
             _estimate(acc.cross[li, :, o0:o1], acc.n_pairs[li], w, pw, p)
