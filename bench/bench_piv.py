@@ -1,0 +1,192 @@
+"""Benchmark of ``shearzone.piv``: accuracy on synthetic footage, and speed against reading.
+
+Accuracy: synthetic videos from :mod:`shearzone.data_synthetic` (each case below), measured
+with :func:`shearzone.piv.run_piv` and compared with ``truth.nc``: RMS error of omega/Omega over
+5..95 mm (ring-averaged truth), share of valid rings there, omega0 error, RMS of the normalized
+error (measured - true)/omega_err, and the calibration error when the axis and scale were found
+from the wall.
+
+Speed: frames per second of :func:`shearzone.piv.measure_profile` (axis and scale given) on a
+folder of 8-bit PNG frames, against the time to only read and decode the same frames
+(:class:`~shearzone.piv.FrameSequence`, decode + grey float32), in the same run; medians over
+repeats.
+"""
+
+from __future__ import annotations
+
+import statistics
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import xarray as xr
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from _timing import markdown, save
+
+from shearzone.data_synthetic import Camera, ErfProfile, Look, Scene, synthesize
+from shearzone.piv import FrameSequence, measure_profile, run_piv
+
+ROUGH = ErfProfile(R_s_mm=60.0, delta_mm=8.0)
+SMOOTH = ErfProfile(R_s_mm=30.0, delta_mm=15.0, amplitude=0.03)
+
+
+def _ring_truth(ds: xr.Dataset, truth: xr.Dataset) -> np.ndarray:
+    rt, wt = truth.r.values, truth.omega_norm.values
+    out = []
+    for a, b in ds.r_bounds.values:
+        m = (rt >= a) & (rt <= b)
+        out.append(np.sum(wt[m] * rt[m]) / np.sum(rt[m]))
+    return np.array(out)
+
+
+def _evaluate(name: str, ds: xr.Dataset, truth: xr.Dataset, n: int, size) -> dict[str, Any]:
+    sel = ((ds.r >= 5) & (ds.r <= 95)).values
+    ok = ds.valid.values == 1
+    om = abs(float(ds.attrs["omega_drive"]))
+    err = ds.omega_norm.values - _ring_truth(ds, truth)
+    z = err / (ds.omega_err.values / om)
+    t0 = float(truth.omega0_norm)
+    d0 = float(ds.omega0_norm) - t0
+    auto = ds.attrs.get("center_source", "given") != "given"
+    return {
+        "case": name,
+        "frames": f"{n} x {size[0]}x{size[1]}",
+        "rms_omega_norm": float(np.sqrt(np.nanmean(err[sel & ok] ** 2))),
+        "valid_5_95": float(ok[sel].mean()),
+        "omega0_err_rel": d0 / t0 if t0 else float("nan"),
+        "omega0_err_abs": d0,
+        "omega0_z": d0 / (float(ds.omega0_err) / om),
+        "rms_z": float(np.sqrt(np.nanmean(z[sel & ok] ** 2))),
+        "axis_err_px": float(
+            np.hypot(
+                ds.attrs["center_px_x"] - float(truth.center_px_x),
+                ds.attrs["center_px_y"] - float(truth.center_px_y),
+            )
+        )
+        if auto
+        else float("nan"),
+        "scale_err_pct": 100 * (ds.attrs["mm_per_px"] / float(truth.mm_per_px) - 1)
+        if auto
+        else float("nan"),
+        "sense_ok": ds.attrs["rotation_sense_on_screen"] == truth.attrs["rotation_sense_on_screen"],
+    }
+
+
+def _cases(quick: bool) -> list[tuple[str, dict[str, Any]]]:
+    s = (400, 400) if quick else (1000, 1000)
+    n = 30 if quick else 60
+    cam = Camera(size_px=s)
+    off = (
+        Camera(size_px=(480, 400), center_px=(250.3, 190.7))
+        if quick
+        else Camera(size_px=(1100, 1000), center_px=(575.3, 488.6))
+    )
+    return [
+        ("rough", dict(profile=ROUGH, n_frames=n, camera=cam)),
+        (
+            "rough, axis not given, off centre, non-square",
+            dict(profile=ROUGH, n_frames=n, camera=off, calibration=False),
+        ),
+        ("smooth bottom", dict(profile=SMOOTH, n_frames=100 if quick else 400, camera=cam)),
+        ("still frames", dict(profile=ErfProfile(amplitude=0.0), n_frames=n, camera=cam)),
+        (
+            "16-bit TIFF",
+            dict(
+                profile=ROUGH,
+                n_frames=n,
+                camera=Camera(size_px=s, bit_depth=16),
+                image_format="tif",
+            ),
+        ),
+        ("JPEG colour", dict(profile=ROUGH, n_frames=n, camera=cam, image_format="jpg")),
+        (
+            "sharp aliased grains",
+            dict(profile=ROUGH, n_frames=n, camera=cam, look=Look(sharp=True)),
+        ),
+        (
+            "low contrast (0.3)",
+            dict(profile=ROUGH, n_frames=n, camera=cam, look=Look(contrast=0.3)),
+        ),
+        (
+            "grain rearrangement (1.0)",
+            dict(profile=ROUGH, n_frames=n, camera=cam, scene=Scene(rearrangement=1.0)),
+        ),
+        (
+            "clockwise on screen",
+            dict(profile=ROUGH, n_frames=n, camera=Camera(size_px=s, rotation_sense="cw")),
+        ),
+    ]
+
+
+def accuracy(quick: bool, tmp: Path) -> list[dict[str, Any]]:
+    rows = []
+    for i, (name, kw) in enumerate(_cases(quick)):
+        out = tmp / f"case{i}"
+        kw = dict(kw)
+        profile = kw.pop("profile")
+        n = kw["n_frames"]
+        size = kw["camera"].size_px
+        synthesize(out, profile, seed=100 + i, **kw)
+        ds = run_piv(out, progress=False)
+        rows.append(_evaluate(name, ds, xr.open_dataset(out / "truth.nc"), n, size))
+        print(rows[-1], file=sys.stderr, flush=True)
+    return rows
+
+
+def speed(quick: bool, tmp: Path) -> list[dict[str, Any]]:
+    rows = []
+    plan = [((1000, 1000), 60 if quick else 200)]
+    if not quick:
+        plan.append(((2000, 2000), 60))
+    repeats = 2 if quick else 3
+    for size, n in plan:
+        out = tmp / f"speed{size[0]}"
+        cam = Camera(size_px=size)
+        synthesize(out, ROUGH, n_frames=n, camera=cam, seed=7)
+        truth = xr.open_dataset(out / "truth.nc")
+        center = (float(truth.center_px_x), float(truth.center_px_y))
+        mmpp = float(truth.mm_per_px)
+        frames = FrameSequence(out)
+        t_read, t_piv = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            for _f in frames._iter_plain():
+                pass
+            t_read.append(time.perf_counter() - t0)
+            t0 = time.perf_counter()
+            measure_profile(
+                frames, fps=30.0, omega_drive=0.13, center_px=center, mm_per_px=mmpp, progress=False
+            )
+            t_piv.append(time.perf_counter() - t0)
+        tr, tp = statistics.median(t_read), statistics.median(t_piv)
+        rows.append(
+            {
+                "frame_size": f"{size[0]}x{size[1]}",
+                "frames": n,
+                "read_only_fps": n / tr,
+                "piv_fps": n / tp,
+                "piv_over_read": tp / tr,
+                "repeats": repeats,
+            }
+        )
+        print(rows[-1], file=sys.stderr, flush=True)
+    return rows
+
+
+def main(quick: bool) -> str:
+    """Run the accuracy and speed benchmarks; return their Markdown tables."""
+    with tempfile.TemporaryDirectory(prefix="bench_piv_") as tmp:
+        acc = accuracy(quick, Path(tmp))
+        spd = speed(quick, Path(tmp))
+    save("piv_accuracy", acc)
+    save("piv_speed", spd)
+    return markdown(acc) + "\n\n" + markdown(spd)
+
+
+if __name__ == "__main__":
+    print(main(quick="--quick" in sys.argv))
