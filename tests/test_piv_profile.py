@@ -121,3 +121,21 @@ def test_rings_without_texture_are_invalid(tmp_path: Path) -> None:
     assert np.all(ds.valid.values[blank] == 0)
     assert np.all(np.isnan(ds.omega.values[blank]))
     assert np.mean(ds.valid.values[~blank & (ds.r.values > 5)]) > 0.9
+
+
+def test_omega0_when_the_centre_is_sheared(tmp_path: Path) -> None:
+    """Shear zone reaching into the 5 mm disk (R_s = 8 mm, delta = 6 mm): omega varies by ~25 %
+    across the disk. The rigid-disk peak alone weights the outer part and came out 7-10 % low
+    here; with the non-rigid correction the measured errors were +3.2 % and -1.8 % (z 1.1, -1.6)
+    on two seeds at this coarse scale (the disk is 9 px in radius). Bound: 6 % and |z| < 3.
+    """
+    ds, truth = _case(
+        tmp_path,
+        "sheared",
+        camera=Camera(size_px=(400, 400)),
+        profile=ErfProfile(R_s_mm=8.0, delta_mm=6.0),
+        seed=0,
+    )
+    ev = evaluate(ds, truth)
+    assert abs(ev["omega0_rel"]) < 0.06
+    assert abs(ev["omega0_z"]) < 3

@@ -57,6 +57,13 @@ class PivParams:
     min_texture_fraction : float
         A ring whose texture (standard deviation of the intensity in the band used) is below
         this fraction of the median ring's is not measured (flat, blank or saturated).
+    texture_error : float
+        Systematic error of a ring from the texture of its grains, as a fraction of omega times
+        d / r (d the grain diameter): the grains a ring cuts at its edges are seen in part, and
+        a grain's lamp-facing highlight translates with it instead of turning; the same grains
+        are in every block of pairs, so the block scatter misses it. Calibrated on synthetic
+        rigid rotation (1000 px frames, 0.22 mm/px, seeds 1-2: RMS relative error about
+        7e-4 at r = 10 mm, falling as 1/r); added to ``omega_err`` in quadrature.
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -82,6 +89,7 @@ class PivParams:
     max_peak_ratio: float = 0.8
     max_shift_fraction: float = 0.25
     min_texture_fraction: float = 0.03
+    texture_error: float = 3.5e-3
     omega0_radius_mm: float = 5.0
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -130,6 +138,7 @@ class PivParams:
         _check(0 < self.max_peak_ratio <= 1, "max_peak_ratio must be in (0, 1]")
         _check(0 < self.max_shift_fraction <= 0.5, "max_shift_fraction must be in (0, 0.5]")
         _check(0 <= self.min_texture_fraction < 1, "min_texture_fraction must be in [0, 1)")
+        _check(self.texture_error >= 0, "texture_error must be >= 0")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

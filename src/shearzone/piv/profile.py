@@ -19,6 +19,21 @@ in terms of r for temporally separated frames"):
    longer lag divides a given shift error by more frames; grain rearrangement in the shear zone
    weakens and scatters the peak at long lags, which the block scatter sees. So the rule picks
    long lags where the surface turns rigidly or slowly and short ones in the shear zone.
+5. omega0, the mean angular velocity within 5 mm of the axis, is measured as the rigid rotation
+   of the central disk: the ensemble cross-spectra of all rings inside the disk (weighted by a
+   linear taper one grain wide about its edge) are summed at equal angular wavenumber and one
+   peak is taken. Why: the rings there hold few pixels (a 1 mm ring at r = 1 mm has ~150 at
+   0.2 mm/px) and few grains, so their own peaks are noisy, and an area-weighted mean of ring
+   values inherits the worst of them through 1/r. The disk as one rigid body uses every pixel
+   with the weight that minimises the error (each row counts by its angular texture energy,
+   which grows as r^2), so its error is set by the outer, best-resolved part of the disk. It
+   equals the area-weighted mean whenever omega is uniform over the disk, which holds in every
+   profile where the shear zone lies well outside 5 mm (R_s - 5 mm >> delta: the central region
+   turns rigidly, as in the paper's Fig. 1b); where omega varies inside the disk it weights the
+   outer part more. That difference is corrected with a smooth fit of the ring profile
+   near the axis (:func:`nonrigid_correction`), which is zero within its error on a rigid
+   centre and removes the bias where the shear zone reaches the disk
+   (``tests/test_piv_profile.py::test_omega0_when_the_centre_is_sheared``).
 """
 
 from __future__ import annotations
@@ -51,6 +66,7 @@ __all__ = [
     "analyse",
     "grain_sampling_error",
     "measure_profile",
+    "nonrigid_correction",
     "ring_edges",
 ]
 
@@ -350,6 +366,13 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
         taper = (g.edges_mm[1:] <= r0 + 1e-9).astype(float)
     disk = [i for i in range(n) if taper[i] > 0]
     out.update(omega0_img=np.nan, omega0_err=np.nan, omega0_lag=0, omega0_strength=np.nan)
+    # weight of each ring in the rigid-disk peak: the curvature of its correlation at zero lag
+    kappa = np.zeros(n)
+    for i in disk:
+        o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
+        k = np.arange(o1 - o0, dtype=float)
+        kappa[i] = taper[i] * float(np.dot(weights[i] * k * k, acc.power[o0:o1]))
+    out["omega0_kappa"] = kappa
     if disk and all(g.inside[i] for i in disk):
         nk0 = max(int(g.n_k[i]) for i in disk)
         w0 = np.zeros(nk0)
@@ -426,6 +449,47 @@ def grain_sampling_error(
     sig_r = (w + d) / np.sqrt(12.0 * n_grains)
     out[ok] = np.abs(slope[ok]) * sig_r[ok]
     return out
+
+
+def nonrigid_correction(
+    edges_mm: np.ndarray,
+    omega: np.ndarray,
+    omega_err: np.ndarray,
+    valid: np.ndarray,
+    kappa: np.ndarray,
+    *,
+    radius_mm: float = 5.0,
+    fit_radius_mm: float = 11.0,
+) -> tuple[float, float]:
+    """What to add to the rigid-disk omega0 to make it the area-weighted mean over the disk.
+
+    The rigid-disk peak weights each ring by `kappa` (its angular texture energy, growing as
+    r^2 or faster); omega0 is defined with area weights. A smooth even polynomial
+    ``a + b r^2 + c r^4`` fitted (weights 1/omega_err^2) to the rings inside `fit_radius_mm`
+    gives both weighted means; their difference is the correction, and the fit's covariance its
+    error. On a rigidly turning centre the correction is zero within its (small) error.
+
+    Returns
+    -------
+    correction, error : float
+        In the units of `omega`; (0, 0) when fewer than four rings can be fitted.
+    """
+    r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    ok = (valid == 1) & (r < fit_radius_mm) & np.isfinite(omega) & (omega_err > 0)
+    if ok.sum() < 4 or kappa.sum() <= 0:
+        return 0.0, 0.0
+    basis = np.column_stack([np.ones_like(r), r**2, r**4])
+    wts = 1.0 / omega_err[ok] ** 2
+    a = basis[ok] * np.sqrt(wts)[:, None]
+    y = omega[ok] * np.sqrt(wts)
+    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    cov = np.linalg.pinv(a.T @ a)
+    inner = edges_mm[1:] <= radius_mm + 1e-9
+    area = np.where(inner, edges_mm[1:] ** 2 - edges_mm[:-1] ** 2, 0.0)
+    if area.sum() <= 0:
+        return 0.0, 0.0
+    g = (area / area.sum() - kappa / kappa.sum()) @ basis  # linear functional on the coefficients
+    return float(g @ coef), float(np.sqrt(max(g @ cov @ g, 0.0)))
 
 
 def _sense(omega_img: np.ndarray, valid: np.ndarray) -> int:
@@ -519,9 +583,29 @@ def measure_profile(
     err_grain = grain_sampling_error(
         edges, omega, res["valid"], grain_diameter_mm=grain_diameter_mm
     )
-    omega_err = np.sqrt(res["omega_err"] ** 2 + err_grain**2)
+    r_c = grid.centers_mm
+    err_texture = p.texture_error * np.abs(omega) * grain_diameter_mm / r_c
+    omega_err = np.sqrt(res["omega_err"] ** 2 + err_grain**2 + err_texture**2)
     om_d = abs(float(omega_drive))
     omega0 = sense * res["omega0_img"]
+    r0_eff = 0.8 * p.omega0_radius_mm
+    corr, corr_err = nonrigid_correction(
+        edges,
+        omega,
+        omega_err,
+        res["valid"],
+        res["omega0_kappa"],
+        radius_mm=p.omega0_radius_mm,
+        fit_radius_mm=p.omega0_radius_mm + 3 * grain_diameter_mm,
+    )
+    omega0 = omega0 + corr
+    omega0_err = float(
+        np.sqrt(
+            res["omega0_err"] ** 2
+            + (p.texture_error * abs(omega0) * grain_diameter_mm / r0_eff) ** 2
+            + corr_err**2
+        )
+    )
     r = grid.centers_mm
     ds = xr.Dataset(
         {
@@ -540,8 +624,8 @@ def measure_profile(
                 np.where(res["valid"] == 1, omega_err, np.nan),
                 {
                     "units": "rad s-1",
-                    "long_name": "standard error of omega: scatter of blocks of pairs and "
-                    "grain sampling, in quadrature",
+                    "long_name": "standard error of omega: scatter of blocks of pairs, "
+                    "grain sampling and grain texture, in quadrature",
                 },
             ),
             "omega_err_blocks": (
@@ -599,7 +683,7 @@ def measure_profile(
             ),
             "omega0_err": (
                 (),
-                res["omega0_err"],
+                omega0_err,
                 {"units": "rad s-1", "long_name": "standard error of omega0"},
             ),
             "omega0_norm": ((), omega0 / om_d, {"units": "1", "long_name": "omega0 / Omega"}),
