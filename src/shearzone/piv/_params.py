@@ -30,6 +30,9 @@ class PivParams:
     sample_spacing_px : float
         Spacing of the polar samples along the angle at each ring's outer edge, and along the
         radius (px). 1 px samples the image at its own resolution.
+    row_spacing_px : float
+        Radial spacing of the polar rows within a ring (px). Rows closer than the grain size
+        see overlapping texture; wider spacing trades a little precision for speed.
     min_wavelength_px : float
         Shortest texture wavelength used in the correlation (px along the ring). Shorter
         wavelengths carry mostly aliasing, noise and the error of bilinear interpolation, which is
@@ -79,6 +82,7 @@ class PivParams:
     r_max_mm: float | None = None
     wall_margin_mm: float = 1.0
     sample_spacing_px: float = 1.0
+    row_spacing_px: float = 1.5
     min_wavelength_px: float = 5.0
     max_wavelength_mm: float = 12.0
     max_lag_frames: int | None = None
@@ -105,6 +109,7 @@ class PivParams:
         for name in (
             "ring_width_mm",
             "sample_spacing_px",
+            "row_spacing_px",
             "min_wavelength_px",
             "max_wavelength_mm",
             "omega0_radius_mm",

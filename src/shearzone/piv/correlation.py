@@ -29,7 +29,7 @@ __all__ = [
 ]
 
 
-@numba.njit(parallel=True, cache=True, fastmath=False)
+@numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _mac(acc, a, b, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover - numba
     n_rings = len(n_k)
     for i in numba.prange(n_rings):
@@ -45,7 +45,7 @@ def _mac(acc, a, b, row_start, spec_offset, ring_offset, n_k):  # pragma: no cov
                 )
 
 
-@numba.njit(parallel=True, cache=True, fastmath=False)
+@numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _pow(acc, a, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover - numba
     n_rings = len(n_k)
     for i in numba.prange(n_rings):
@@ -58,7 +58,7 @@ def _pow(acc, a, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover 
                 acc[o + k] += x.real * x.real + x.imag * x.imag
 
 
-@numba.njit(parallel=True, cache=True, fastmath=True)
+@numba.njit(parallel=True, cache=True, fastmath=True, nogil=True)
 def _mac_multi(
     cross, power, store, slot_a, target, slot_b, row_start, spec_offset, ring_offset, n_k
 ):  # pragma: no cover - numba
@@ -204,12 +204,18 @@ class PeakResult:
     converged: bool
 
 
-def _newton(cr: np.ndarray, ci: np.ndarray, k: np.ndarray, phi: float, dphi: float):
+@numba.njit(cache=True)
+def _newton(cr, ci, k, phi, dphi):  # pragma: no cover - numba
     """Refine a maximum of f(phi) = sum cr cos(k phi) - ci sin(k phi) near `phi`."""
+    step = 1.0
     for _ in range(30):
-        c, s = np.cos(k * phi), np.sin(k * phi)
-        d1 = np.dot(k, -cr * s - ci * c)
-        d2 = np.dot(k * k, -cr * c + ci * s)
+        d1 = 0.0
+        d2 = 0.0
+        for j in range(len(k)):
+            c = np.cos(k[j] * phi)
+            s = np.sin(k[j] * phi)
+            d1 += k[j] * (-cr[j] * s - ci[j] * c)
+            d2 += k[j] * k[j] * (-cr[j] * c + ci[j] * s)
         if not d2 < 0:
             return phi, False
         step = -d1 / d2
@@ -227,7 +233,10 @@ def refine_peak(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float
     """
     k = np.arange(len(cross), dtype=float)
     wc = weights * cross
-    return _newton(wc.real, wc.imag, k, float(phi0), float(dphi))
+    phi, ok = _newton(
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phi0), float(dphi)
+    )
+    return float(phi), bool(ok)
 
 
 def correlation_peak(
@@ -305,7 +314,9 @@ def correlation_peak(
     rest = f[~lobe]
     ratio = float(max(rest.max(), 0.0) / fmax) if rest.size else 0.0
     k = np.arange(nk, dtype=float)
-    phi, ok = _newton(wc.real, wc.imag, k, float(phis[j]), dphi)
+    phi, ok = _newton(
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phis[j]), dphi
+    )
     at_edge = abs(phis[j]) >= lim - dphi or abs(phi) > lim
     c, s = np.cos(k * phi), np.sin(k * phi)
     peak = float(np.dot(wc.real, c) - np.dot(wc.imag, s))

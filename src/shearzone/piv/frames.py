@@ -11,8 +11,9 @@ import os
 import queue
 import re
 import threading
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -199,14 +200,25 @@ class FrameSequence:
             for i in range(len(self)):
                 yield self[i]
 
-    def iter_frames(self, *, prefetch: int = 4) -> Iterator[np.ndarray]:
+    def iter_frames(
+        self, *, prefetch: int = 4, transform: Callable[[np.ndarray], Any] | None = None
+    ) -> Iterator[Any]:
         """Yield the grey float32 frames in order, decoding up to `prefetch` ahead in a thread.
 
         At most ``prefetch + 2`` frames are in memory at any time. An error while reading is
         raised in the caller's thread, naming the frame.
+
+        Parameters
+        ----------
+        prefetch : int
+            Frames decoded ahead (0: no thread).
+        transform : callable, optional
+            Applied to each frame in the reader thread (e.g. the polar unwrapping), so that it
+            overlaps the caller's work; its results are yielded instead of the frames.
         """
         if prefetch <= 0:
-            yield from self._iter_plain()
+            for frame in self._iter_plain():
+                yield frame if transform is None else transform(frame)
             return
         q: queue.Queue[object] = queue.Queue(maxsize=prefetch)
         stop = threading.Event()
@@ -215,6 +227,8 @@ class FrameSequence:
         def work() -> None:
             try:
                 for frame in self._iter_plain():
+                    if transform is not None:
+                        frame = transform(frame)
                     while not stop.is_set():
                         try:
                             q.put(frame, timeout=0.1)

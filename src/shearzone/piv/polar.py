@@ -105,6 +105,7 @@ def polar_grid(
     *,
     sample_spacing_px: float = 1.0,
     min_wavelength_px: float = 3.0,
+    row_spacing_px: float | None = None,
 ) -> RingGrid:
     """Build the shared remap table of a set of rings.
 
@@ -122,6 +123,8 @@ def polar_grid(
         Radial spacing of the polar rows and angular spacing at each ring's outer edge (px).
     min_wavelength_px : float
         Shortest texture wavelength kept (px along the ring centre); fixes the stored `n_k`.
+    row_spacing_px : float, optional
+        Radial spacing of the polar rows (px); default `sample_spacing_px`.
 
     Returns
     -------
@@ -140,7 +143,7 @@ def polar_grid(
     h, w = shape
     for i in range(n_rings):
         r0, r1 = edges[i] / mm_per_px, edges[i + 1] / mm_per_px
-        nr = max(1, round((r1 - r0) / sample_spacing_px))
+        nr = max(1, round((r1 - r0) / (row_spacing_px or sample_spacing_px)))
         rr = r0 + (np.arange(nr) + 0.5) * (r1 - r0) / nr
         nt = scipy.fft.next_fast_len(max(16, int(np.ceil(2 * np.pi * r1 / sample_spacing_px))))
         nt += nt % 2
@@ -245,15 +248,15 @@ def ring_spectra(
 
     Parameters
     ----------
-    frame : ndarray
-        Grey frame.
+    frame : ndarray or list of ndarray
+        Grey frame, or its strips from :func:`unwrap_polar`.
     grid : RingGrid
     out : ndarray of complex64, shape (grid.n_spec,), optional
         Where to write the result.
     work : ndarray of float32, optional
         Sampling buffer for :func:`unwrap_polar`.
     """
-    strips = unwrap_polar(frame, grid, work=work)
+    strips = frame if isinstance(frame, list) else unwrap_polar(frame, grid, work=work)
     if out is None:
         out = np.empty(grid.n_spec, dtype=np.complex64)
     for i, strip in enumerate(strips):

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import cv2
+import numba
 import numpy as np
 import xarray as xr
 
@@ -58,7 +59,7 @@ from .correlation import (
     lag_schedule,
     refine_peak,
 )
-from .polar import RingGrid, polar_grid, ring_spectra
+from .polar import RingGrid, polar_grid, ring_spectra, unwrap_polar
 
 __all__ = [
     "RingAccumulator",
@@ -119,7 +120,7 @@ def accumulate_rings(
 
     Parameters
     ----------
-    frames : iterable of ndarray
+    frames : iterable of ndarray (or of lists of strips from :func:`unwrap_polar`)
         Grey frames in time order (exactly `n_frames` of them).
     grid : RingGrid
         The polar sampling (:func:`~shearzone.piv.polar.polar_grid`).
@@ -564,18 +565,26 @@ def measure_profile(
         edges,
         shape,
         sample_spacing_px=p.sample_spacing_px,
+        row_spacing_px=p.row_spacing_px,
         min_wavelength_px=p.min_wavelength_px,
     )
-    it = frames.iter_frames() if hasattr(frames, "iter_frames") else iter(frames)
-    # two cores: one decodes frames (reader thread), the other unwraps; numba's kernel uses
-    # both between frames. OpenCV's own remap threads would only fight the reader.
-    threads = cv2.getNumThreads()
+    if hasattr(frames, "iter_frames"):
+        # the reader thread decodes and unwraps; this thread transforms and accumulates
+        it = frames.iter_frames(transform=lambda f: unwrap_polar(f, grid))
+    else:
+        it = iter(frames)
+    # two threads, one a core: the reader decodes and unwraps, this one transforms and
+    # accumulates. OpenCV's and numba's own worker threads would only fight them (numba's
+    # OpenMP workers spin between calls): measured 31 fps with them, 47 without.
+    threads, nthreads = cv2.getNumThreads(), numba.get_num_threads()
     cv2.setNumThreads(1)
+    numba.set_num_threads(1)
     try:
         with Progress(n_frames, "piv", enabled=progress) as bar:
             acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar)
     finally:
         cv2.setNumThreads(threads)
+        numba.set_num_threads(nthreads)
     dt = frame_step / fps
     res = analyse(acc, dt_s=dt, params=p)
     sense = _sense(res["omega_img"], res["valid"])
