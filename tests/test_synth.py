@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import cv2
 import numpy as np
 import pytest
 import xarray as xr
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from shearzone._files import check_labelled
 from shearzone.cli import main
@@ -235,16 +238,20 @@ def test_rearrangement_only_where_sheared():
     from shearzone.data_synthetic._synth import _Scene
 
     scene = Scene(cell_radius_mm=20.0, split_radius_mm=15.0, fill_height_mm=5.0, rearrangement=20.0)
-    st = _Scene(ErfProfile(R_s_mm=12.0, delta_mm=2.0), scene, SMALL_CAM, Look(), 0, "numpy")
-    traj = list(st.trajectories(30, np.random.default_rng(0)))
-    phi, r = traj[-1]
-    exact = st.packing.phi0 + st.omega_grain * 29 / 30
-    moved = np.abs(phi - exact) > 1e-9
-    zone = np.abs(st.packing.r_mm - 12.0) < 2.0
-    calm = st.packing.r_mm < 4.0
+    sc = _Scene(ErfProfile(R_s_mm=12.0, delta_mm=2.0), scene, SMALL_CAM, Look(), 0, "numpy")
+    traj = list(sc.trajectories(30))
+    phi, r, albedo = traj[-1]
+    exact = sc.packing.phi0 + sc.omega_grain * 29 / 30
+    moved = np.abs(phi - exact) > 1e-12
+    zone = np.abs(sc.packing.r_mm - 12.0) < 2.0
+    calm = sc.packing.r_mm < 4.0
     assert moved[zone].mean() > 0.3
-    assert not moved[calm].any()
-    assert np.all(r <= 20.0 - st.packing.radius_mm + 1e-12)
+    assert not moved[calm].any() and np.array_equal(albedo[calm], sc.packing.albedo[calm])
+    # offsets are bounded (redrawn, not accumulated) and grains stay inside the wall
+    d = scene.grain_diameter_mm
+    assert np.all(np.abs(r - sc.packing.r_mm) <= 0.3 * d + 1e-12)
+    assert np.all(np.abs(phi - exact) * np.maximum(r, d) <= 0.6 * d + 1e-12)
+    assert np.all(r <= 20.0 - sc.packing.radius_mm + 1e-12)
 
 
 # ---------------------------------------------------------------- bad input
@@ -366,3 +373,174 @@ def test_cli_existing_folder_needs_force(tmp_path, capsys):
     assert "--force" in capsys.readouterr().err
     assert main(["synth", str(tmp_path / "o"), *SMALL_ARGS, "--frames", "1", "--force"]) == 0
     assert not (tmp_path / "o" / "f").exists()
+
+
+@pytest.mark.parametrize("engine", ENGINES)
+def test_calibration_from_the_wall_matches_truth(engine):
+    # The bright rim closes a loop around the cell: filling it gives the disc r < R + wall;
+    # its centroid must be the recorded axis and its area the recorded scale. Off-centre axis,
+    # non-square frame. Tolerances: a binary disc of radius ~60 px has centroid jitter of a few
+    # 0.01 px and an area-radius error of ~0.1 px from pixelisation.
+    from scipy import ndimage
+
+    cam = Camera(size_px=(150, 130), mm_per_px=0.45, center_px=(71.3, 62.8))
+    (f,) = render_frames(n_frames=1, scene=SMALL, camera=cam, look=Look.clean(), engine=engine)
+    disc = ndimage.binary_fill_holes(f > 0.3 * 255)
+    lab, _ = ndimage.label(disc)
+    disc = lab == lab[63, 71]
+    cy, cx = ndimage.center_of_mass(disc)
+    truth = truth_dataset(scene=SMALL, camera=cam)
+    assert cx == pytest.approx(float(truth.center_px_x), abs=0.1)
+    assert cy == pytest.approx(float(truth.center_px_y), abs=0.1)
+    r_px = math.sqrt(disc.sum() / math.pi)
+    assert r_px * float(truth.mm_per_px) == pytest.approx(
+        20.0 + SMALL.wall_width_mm, abs=0.2 * 0.45
+    )
+
+
+def test_flicker_changes_the_mean_grey_frame_to_frame():
+    kw = dict(n_frames=6, scene=SMALL, camera=SMALL_CAM, seed=1)
+    steady = [f.mean() for f in render_frames(look=Look.clean(), **kw)]
+    flicker = [f.mean() for f in render_frames(look=Look.clean(flicker=0.05), **kw)]
+    assert np.std(flicker) > 5 * np.std(steady)
+
+
+def test_axis_outside_the_frame_renders_the_visible_part():
+    cam = Camera(size_px=(64, 48), mm_per_px=0.2, center_px=(-20.0, 24.0))
+    (f,) = render_frames(n_frames=1, scene=SMALL, camera=cam, look=Look.clean())
+    assert f.shape == (48, 64) and f[:, :10].mean() > f[:, -5:].mean()
+
+
+def test_cli_profile_file(tmp_path, capsys):
+    (tmp_path / "p.txt").write_text("0 0.5\n30 0.5\n")
+    assert (
+        main(
+            [
+                "synth",
+                str(tmp_path / "ok"),
+                *SMALL_ARGS,
+                "--frames",
+                "1",
+                "--profile-file",
+                str(tmp_path / "p.txt"),
+            ]
+        )
+        == 0
+    )
+    with xr.open_dataset(tmp_path / "ok" / "truth.nc") as ds:
+        assert float(ds.omega0_norm) == pytest.approx(0.5)
+        assert np.isnan(float(ds.R_s_mm))  # no shear: no zone
+    (tmp_path / "bad.txt").write_text("0 0.5\n0 x\n")
+    assert (
+        main(
+            [
+                "synth",
+                str(tmp_path / "no"),
+                *SMALL_ARGS,
+                "--profile-file",
+                str(tmp_path / "bad.txt"),
+            ]
+        )
+        == 2
+    )
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "bad.txt" in err
+    assert not (tmp_path / "no").exists()
+
+
+def test_cli_clean_with_explicit_nuisance(tmp_path):
+    out = tmp_path / "c"
+    assert (
+        main(["synth", str(out), *SMALL_ARGS, "--frames", "1", "--clean", "--flicker", "0.02"]) == 0
+    )
+    with xr.open_dataset(out / "truth.nc") as ds:
+        assert ds.attrs["flicker"] == 0.02 and ds.attrs["read_noise"] == 0.0
+        assert ds.attrs["vignetting"] == 0.0
+
+
+@settings(max_examples=15, deadline=None)
+@given(
+    x=st.floats(10.0, 11.0),
+    y=st.floats(10.0, 11.0),
+    shift=st.tuples(st.floats(-1.0, 1.0), st.floats(-1.0, 1.0)),
+    radius=st.floats(2.0, 6.0),
+    blur=st.floats(0.7, 1.5),
+)
+def test_centroid_follows_any_subpixel_shift(x, y, shift, radius, blur):
+    # Property form of the sub-pixel test: any bead size and blur >= 0.7 px, any shift;
+    # tolerance 0.01 px as asked (the analytic profile gives errors of order 1e-4 px or less).
+    shape = (32, 32)
+    a = _centroid(render_grains([x + 5], [y + 5], [radius], shape=shape, blur_px=blur))
+    b = _centroid(
+        render_grains([x + 5 + shift[0]], [y + 5 + shift[1]], [radius], shape=shape, blur_px=blur)
+    )
+    assert b[0] - a[0] == pytest.approx(shift[0], abs=0.01)
+    assert b[1] - a[1] == pytest.approx(shift[1], abs=0.01)
+
+
+@pytest.mark.parametrize("sense", ["ccw", "cw"])
+def test_ring_correlation_recovers_the_truth(sense):
+    # End-to-end self-check of motion, axis, scale and sense: a crude ring cross-correlation
+    # (cubic-spline sampling on 5 circles spanning 1 mm, FFT correlation, parabolic peak) on
+    # two clean frames 1 s apart must give the truth's omega(r)/Omega. Tolerance 0.03: the
+    # 1 mm band spans a range of omega in the shear zone (delta = 3 mm) and the peak fit is
+    # crude; errors measured here are <= 0.015.
+    from scipy import ndimage
+
+    profile = ErfProfile(R_s_mm=10.0, delta_mm=3.0)
+    cam = Camera(size_px=(240, 240), fps=1.0, center_px=(121.3, 118.6), rotation_sense=sense)
+    f0, f1 = render_frames(profile, n_frames=2, scene=SMALL, camera=cam, look=Look.clean())
+    truth = truth_dataset(profile, scene=SMALL, camera=cam)
+    s = float(truth.mm_per_px)
+    cx, cy = float(truth.center_px_x), float(truth.center_px_y)
+    sign = 1.0 if truth.attrs["rotation_sense_on_screen"] == "ccw" else -1.0
+    n = 2048
+    th = np.arange(n) * 2 * np.pi / n
+
+    def ring(img, r_mm):
+        out = np.zeros(n)
+        for dr in np.linspace(-0.5, 0.5, 5):
+            rp = (r_mm + dr) / s
+            v = ndimage.map_coordinates(
+                img.astype(float), [cy - sign * rp * np.sin(th), cx + rp * np.cos(th)], order=3
+            )
+            out += v - v.mean()
+        return out
+
+    for r in (3.0, 6.0, 9.0, 10.0, 11.0, 14.0, 17.0):
+        c = np.fft.irfft(np.conj(np.fft.rfft(ring(f0, r))) * np.fft.rfft(ring(f1, r)), n)
+        k = int(np.argmax(c))
+        cm, c0, cp = c[k - 1], c[k], c[(k + 1) % n]
+        peak = k + 0.5 * (cm - cp) / (cm - 2 * c0 + cp)
+        peak = peak - n if peak > n / 2 else peak
+        omega_norm = peak * 2 * np.pi / n / SMALL.omega_drive  # 1 s between the frames
+        assert omega_norm == pytest.approx(float(truth.omega_norm.interp(r=r)), abs=0.03)
+
+
+def test_frame_indices_render_the_same_frames():
+    kw = dict(scene=dataclasses.replace(SMALL, rearrangement=5.0), camera=SMALL_CAM, seed=2)
+    allf = list(render_frames(n_frames=8, **kw))
+    some = list(render_frames(frame_indices=[2, 7], **kw))
+    np.testing.assert_array_equal(some[0], allf[2])
+    np.testing.assert_array_equal(some[1], allf[7])
+    with pytest.raises(InputError, match="strictly increasing"):
+        render_frames(frame_indices=[3, 3], **kw)
+    with pytest.raises(InputError, match="exactly one"):
+        render_frames(n_frames=2, frame_indices=[1], **kw)
+
+
+def test_failure_while_writing_leaves_nothing(tmp_path, monkeypatch):
+    from shearzone.data_synthetic import _synth
+
+    calls = []
+
+    def broken(path, frame, fmt):
+        calls.append(path)
+        if len(calls) == 2:
+            raise OSError("disk full")
+        cv2.imwrite(str(path), frame)
+
+    monkeypatch.setattr(_synth, "write_frame", broken)
+    with pytest.raises(OSError, match="disk full"):
+        synthesize(tmp_path / "o", n_frames=3, scene=SMALL, camera=SMALL_CAM)
+    assert list(tmp_path.iterdir()) == []

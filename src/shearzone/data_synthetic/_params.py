@@ -7,6 +7,8 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
+import numpy as np
+
 from shearzone.errors import InputError
 
 
@@ -60,7 +62,8 @@ class Scene:
     polydispersity : float
         Diameters are uniform in ``d * (1 +- polydispersity)`` (1), in [0, 0.5).
     packing_fraction : float
-        Area fraction of the top layer covered by grains before overlap relaxation (1), (0, 0.95].
+        Summed disc area over the cell area (1), in (0, 0.95]; above about 0.8 small overlaps
+        remain (seen from above, beads of a rough surface do overlap a little).
     omega_drive : float
         Omega, rate of the bottom disk (rad/s), > 0; the sense on screen is
         ``Camera.rotation_sense``.
@@ -77,7 +80,7 @@ class Scene:
     pressure_ratio: float = 0.0
     grain_diameter_mm: float = 2.0
     polydispersity: float = 0.15
-    packing_fraction: float = 0.85
+    packing_fraction: float = 0.80
     omega_drive: float = 0.13
     wall_width_mm: float = 6.0
     rearrangement: float = 0.0
@@ -150,7 +153,7 @@ class Camera:
     def __post_init__(self) -> None:
         size = tuple(self.size_px)
         if len(size) != 2 or not all(
-            isinstance(v, int) and not isinstance(v, bool) and v > 0 for v in size
+            isinstance(v, int | np.integer) and not isinstance(v, bool) and v > 0 for v in size
         ):
             raise InputError(f"size_px (--size) must be two positive integers W H, got {size!r}")
         if min(size) < 16 or max(size) > 20000:
@@ -198,7 +201,9 @@ class Look:
     ----------
     blur_px : float
         Standard deviation of the Gaussian optical blur (px), >= 0.3 unless `sharp`.
-        Below about 0.6 px sampled grain edges start to alias.
+        Below about 0.6 px sampled grain edges start to alias: the worst centroid error of a
+        4.5 px bead shifted by tenths of a pixel is 1e-5 px at 0.8 px blur, 1e-4 px at 0.6,
+        9e-4 px at 0.5, 5e-3 px at 0.4 and 2e-2 px at 0.3 (0.08 px for `sharp`).
     sharp : bool
         Render hard-edged grains point-sampled at pixel centres (no blur, aliased): the
         peak-locking test case.
