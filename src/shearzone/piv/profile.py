@@ -493,15 +493,21 @@ def nonrigid_correction(
     return float(g @ coef), float(np.sqrt(max(g @ cov @ g, 0.0)))
 
 
-def _sense(omega_img: np.ndarray, valid: np.ndarray) -> int:
-    """+1 when the fastest-turning valid rings turn with increasing image angle (cw on screen)."""
-    om = np.where(valid == 1, omega_img, np.nan)
-    if not np.isfinite(om).any():
+def _sense(omega_img: np.ndarray, omega_err: np.ndarray, valid: np.ndarray) -> int:
+    """+1 when the fastest-turning rings turn with increasing image angle (cw on screen).
+
+    Only rings whose motion is significant (|omega| > 3 omega_err) vote, so that a noisy ring
+    near the axis cannot decide; among them those turning at least half as fast as the fastest,
+    weighted by 1/omega_err^2. Without any significant ring (still frames) the sense is +1.
+    """
+    ok = (valid == 1) & np.isfinite(omega_img) & np.isfinite(omega_err) & (omega_err > 0)
+    sig = ok & (np.abs(np.where(ok, omega_img, 0.0)) > 3 * np.where(ok, omega_err, np.inf))
+    if not sig.any():
         return 1
-    a = np.abs(om)
-    fast = a >= 0.5 * np.nanmax(a)
-    s = np.sign(np.nansum(om[fast]))
-    return 1 if s >= 0 else -1
+    a = np.abs(omega_img[sig])
+    fast = a >= 0.5 * a.max()
+    w = 1.0 / omega_err[sig][fast] ** 2
+    return 1 if np.sum(w * omega_img[sig][fast]) >= 0 else -1
 
 
 def measure_profile(
@@ -587,7 +593,7 @@ def measure_profile(
         numba.set_num_threads(nthreads)
     dt = frame_step / fps
     res = analyse(acc, dt_s=dt, params=p)
-    sense = _sense(res["omega_img"], res["valid"])
+    sense = _sense(res["omega_img"], res["omega_err"], res["valid"])
     omega = sense * res["omega_img"]
     err_grain = grain_sampling_error(
         edges, omega, res["valid"], grain_diameter_mm=grain_diameter_mm
