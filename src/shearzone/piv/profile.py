@@ -59,7 +59,7 @@ from .correlation import (
     lag_schedule,
     refine_peak,
 )
-from .polar import RingGrid, polar_grid, ring_spectra, unwrap_polar
+from .polar import RingGrid, polar_grid, ring_spectra
 
 __all__ = [
     "RingAccumulator",
@@ -575,13 +575,14 @@ def measure_profile(
         min_wavelength_px=p.min_wavelength_px,
     )
     if hasattr(frames, "iter_frames"):
-        # the reader thread decodes and unwraps; this thread transforms and accumulates
-        it = frames.iter_frames(transform=lambda f: unwrap_polar(f, grid))
+        # the reader thread decodes; this thread unwraps, transforms and accumulates (measured:
+        # unwrapping in the reader instead makes it the bottleneck, 50 vs 61 frames/s at 1000 px)
+        it = frames.iter_frames()
     else:
         it = iter(frames)
-    # two threads, one a core: the reader decodes and unwraps, this one transforms and
-    # accumulates. OpenCV's and numba's own worker threads would only fight them (numba's
-    # OpenMP workers spin between calls): measured 31 fps with them, 47 without.
+    # two threads, one a core: the reader decodes, this one does the rest. OpenCV's and
+    # numba's own worker threads would only fight them (numba's OpenMP workers spin between
+    # calls): measured 31 frames/s with them, 47 without.
     threads, nthreads = cv2.getNumThreads(), numba.get_num_threads()
     cv2.setNumThreads(1)
     numba.set_num_threads(1)
