@@ -16,11 +16,13 @@ scatter give the offset and its error.
 
 Limitation, measured on synthetic footage: grains lit from one side carry highlights that stay
 towards the lamp while the grains move, so the texture of each grain is displaced slightly off
-its centre; that alone makes a first harmonic equivalent to an axis offset of about 0.5-1 px
-(0.85 px on 1000 px frames lit at 35 degrees), while the wall fit is good to a few hundredths of a
-pixel. The flow therefore only corrects gross errors: the axis is moved when the flow's offset
-exceeds `min_offset_px` (default 1.5 px) and is well measured; smaller offsets are reported in
-the output (``center_check_offset_px_*``) and not applied.
+its centre; that alone makes a first harmonic equivalent to an axis offset of a fraction of a
+pixel (0.85 px on 1000 px frames with the first version of the generator, 0.17-0.25 px at 400 px
+with the current one), while the wall fit is good to a few hundredths of a pixel. The flow
+therefore only corrects gross errors: the axis is moved when the flow's offset exceeds
+`min_offset_px` (default 1.5 px) and is well measured; smaller offsets are reported in the
+output (``center_check_offset_px_*``) and not applied. Measured: an axis 3 px off is brought
+back to within 0.13 px (``tests/test_piv_centre.py``).
 """
 
 from __future__ import annotations
