@@ -150,3 +150,20 @@ def test_unknown_key_in_toml(video: Path, tmp_path: Path, capsys) -> None:
     with open(bad / "experiment.toml", "a") as fh:
         fh.write("fsp = 30\n")
     _fail(capsys, ["piv", str(bad), "-o", str(tmp_path / "o.nc")], tmp_path / "o.nc", "fsp")
+
+
+def test_video_file_input(video: Path, tmp_path: Path) -> None:
+    """A video in place of a folder; experiment.toml beside the video is read."""
+    clip = tmp_path / "clip.avi"
+    writer = cv2.VideoWriter(str(clip), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (300, 300))
+    if not writer.isOpened():
+        pytest.skip("no video encoder in this OpenCV build")
+    for f in sorted(video.glob("frame_*.png")):
+        writer.write(cv2.cvtColor(cv2.imread(str(f)), cv2.COLOR_BGR2RGB))
+    writer.release()
+    shutil.copy(video / "experiment.toml", tmp_path / "experiment.toml")
+    out = tmp_path / "v.nc"
+    assert main(["piv", str(clip), "-o", str(out), "--quiet"]) == 0
+    ds = xr.open_dataset(out)
+    assert ds.attrs["n_frames"] == 20
+    assert 0.9 < float(ds.omega0_norm) < 1.1
