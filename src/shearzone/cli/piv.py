@@ -44,6 +44,11 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     m.add_argument("--min-wavelength-px", type=float, help="shortest texture wavelength (px)")
     m.add_argument("--max-wavelength-mm", type=float, help="longest texture wavelength (mm)")
     m.add_argument(
+        "--interpolation",
+        choices=("linear", "lanczos4", "cubic"),
+        help="polar sampling kernel (default linear; lanczos4: less scatter, ~10x slower)",
+    )
+    m.add_argument(
         "--no-center-refine",
         dest="refine_center",
         action="store_false",
@@ -84,5 +89,6 @@ def _handler(args: argparse.Namespace) -> int:
         min_wavelength_px=args.min_wavelength_px,
         max_wavelength_mm=args.max_wavelength_mm,
         refine_center=args.refine_center,
+        interpolation=args.interpolation,
     )
     return 0

@@ -38,6 +38,11 @@ class PivParams:
         wavelengths carry mostly aliasing, noise and the error of bilinear interpolation, which is
         locked to the pixel grid and pulls peaks towards zero (measured: about 1e-3 of the shift
         with all wavelengths down to 3 px, 1e-4 from 5 px; ``tests/test_piv_polar.py``).
+    interpolation : {"linear", "lanczos4", "cubic"}
+        Kernel of the polar sampling. Bilinear is fast and unbiased on average; Lanczos-4 has
+        about half its scatter at about ten times its cost (worth it for slow flows filmed
+        long, where the unwrapping is not the bottleneck of accuracy per second); bicubic is
+        biased towards zero shift and kept only for comparison.
     max_wavelength_mm : float
         Longest texture wavelength used (mm along the ring). Longer ones carry illumination,
         vignetting and glare, which do not move with the grains.
@@ -84,6 +89,7 @@ class PivParams:
     sample_spacing_px: float = 1.0
     row_spacing_px: float = 1.5
     min_wavelength_px: float = 5.0
+    interpolation: str = "linear"
     max_wavelength_mm: float = 12.0
     max_lag_frames: int | None = None
     pair_step_fraction: float = 1.0 / 8.0
@@ -122,6 +128,10 @@ class PivParams:
         if self.r_max_mm is not None:
             pos("r_max_mm")
         _check(self.min_wavelength_px >= 2.0, "min_wavelength_px must be >= 2 (Nyquist)")
+        _check(
+            self.interpolation in ("linear", "lanczos4", "cubic"),
+            f"interpolation must be linear, lanczos4 or cubic, got {self.interpolation!r}",
+        )
         if self.max_lag_frames is not None:
             _check(
                 isinstance(self.max_lag_frames, int) and self.max_lag_frames >= 1,

@@ -23,6 +23,16 @@ __all__ = ["RingGrid", "polar_grid", "ring_spectra", "unwrap_polar"]
 
 _MAP_WIDTH = 4096
 
+#: Sampling kernels. Measured on exact rotations of a blob texture (``tests/test_piv_polar.py``,
+#: shift 0.25 px, band down to 5 px wavelength): relative shift error RMS 6e-4 bilinear (mean
+#: 1e-4), 2.5e-4 Lanczos-4 (about 10x slower), 7.6e-4 bicubic with a bias of -4e-4 towards zero
+#: (-1.7e-3 with the band down to 3 px).
+INTERPOLATION = {
+    "linear": cv2.INTER_LINEAR,
+    "lanczos4": cv2.INTER_LANCZOS4,
+    "cubic": cv2.INTER_CUBIC,
+}
+
 
 @dataclass(frozen=True, eq=False)
 class RingGrid:
@@ -54,6 +64,8 @@ class RingGrid:
         True where every sample of the ring lies inside the frame.
     map_x, map_y : ndarray of float32
         The remap tables (shape (m, 4096)).
+    interpolation : int
+        OpenCV interpolation flag used by :func:`unwrap_polar` by default.
     """
 
     center_px: tuple[float, float]
@@ -71,6 +83,7 @@ class RingGrid:
     inside: np.ndarray
     map_x: np.ndarray
     map_y: np.ndarray
+    interpolation: int = cv2.INTER_LINEAR
 
     @property
     def n_rings(self) -> int:
@@ -106,6 +119,7 @@ def polar_grid(
     sample_spacing_px: float = 1.0,
     min_wavelength_px: float = 3.0,
     row_spacing_px: float | None = None,
+    interpolation: str = "linear",
 ) -> RingGrid:
     """Build the shared remap table of a set of rings.
 
@@ -125,6 +139,8 @@ def polar_grid(
         Shortest texture wavelength kept (px along the ring centre); fixes the stored `n_k`.
     row_spacing_px : float, optional
         Radial spacing of the polar rows (px); default `sample_spacing_px`.
+    interpolation : {"linear", "lanczos4", "cubic"}
+        Sampling kernel (see :data:`INTERPOLATION`).
 
     Returns
     -------
@@ -186,6 +202,7 @@ def polar_grid(
         inside=inside,
         map_x=map_x.reshape(m, _MAP_WIDTH),
         map_y=map_y.reshape(m, _MAP_WIDTH),
+        interpolation=INTERPOLATION[interpolation],
     )
 
 
@@ -193,7 +210,7 @@ def unwrap_polar(
     frame: np.ndarray,
     grid: RingGrid,
     *,
-    interpolation: int = cv2.INTER_LINEAR,
+    interpolation: int | None = None,
     work: np.ndarray | None = None,
 ) -> list[np.ndarray]:
     """Sample `frame` on the polar rows of every ring.
@@ -203,8 +220,8 @@ def unwrap_polar(
     frame : ndarray, shape (rows, columns)
         A grey frame (float32 preferred).
     grid : RingGrid
-    interpolation : int
-        OpenCV interpolation flag; bilinear by default (bicubic is biased, see module notes).
+    interpolation : int, optional
+        OpenCV interpolation flag; default the grid's (bilinear unless chosen otherwise).
     work : ndarray of float32, shape ``grid.map_x.shape``, optional
         Buffer to sample into (saves an allocation per frame).
 
@@ -220,7 +237,7 @@ def unwrap_polar(
         np.ascontiguousarray(frame, dtype=np.float32),
         grid.map_x,
         grid.map_y,
-        interpolation,
+        grid.interpolation if interpolation is None else interpolation,
         dst=work,
         borderMode=cv2.BORDER_CONSTANT,
         borderValue=0.0,

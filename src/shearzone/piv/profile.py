@@ -572,6 +572,7 @@ def measure_profile(
         shape,
         sample_spacing_px=p.sample_spacing_px,
         row_spacing_px=p.row_spacing_px,
+        interpolation=p.interpolation,
         min_wavelength_px=p.min_wavelength_px,
     )
     if hasattr(frames, "iter_frames"):
