@@ -125,6 +125,34 @@ def _cases(quick: bool) -> list[dict[str, Any]]:
             target=smooth,
         ),
         dict(
+            name="smooth bottom A=0.03, 1000x1000 0.22 mm/px",
+            case=F.Case(
+                size_px=(1000, 1000),
+                mm_per_px=0.22,
+                center_offset_px=(12.3, -9.6),
+                wall="bright",
+                wall_width_mm=6.0,
+                amplitude=0.03,
+                n_frames=400,
+                fps=30.0,
+                omega_drive=0.13,
+                R_s_mm=60.0,
+                delta_mm=10.0,
+                seed=22,
+            ),
+            cals=("given",),
+            expect="measure",
+            target=smooth,
+            full_only=True,
+        ),
+        dict(
+            name="mp4 video (mp4v, colour), bright wall",
+            case=F.Case(**small, wall="bright", fmt="mp4", n_frames=40, seed=23),
+            cals=("given", "auto"),
+            expect="measure",
+            target=rough,
+        ),
+        dict(
             name="still frames (omega = 0)",
             case=F.Case(**small, amplitude=0.0, wall="bright", n_frames=40, seed=15),
             cals=("given", "auto"),
@@ -290,9 +318,12 @@ def main(quick: bool = False) -> str:
     tmp = Path(tempfile.mkdtemp(prefix="pivqa_bench_"))
     try:
         for k, cd in enumerate(_cases(quick)):
+            if quick and cd.get("full_only"):
+                continue
             c = cd["case"]
             folder = tmp / f"case{k}"
             truth = F.render_case(c, folder)
+            src = folder / "footage.mp4" if c.fmt == "mp4" else folder
             for cal in cd["cals"]:
                 kw: dict[str, Any] = {}
                 if cal == "given":
@@ -307,7 +338,7 @@ def main(quick: bool = False) -> str:
                 try:
                     with warnings.catch_warnings(record=True) as wlist:
                         warnings.simplefilter("always")
-                        ds = run_piv(folder, progress=False, **kw)
+                        ds = run_piv(src, progress=False, **kw)
                     dt = time.perf_counter() - t0
                     ds.attrs["frame_w"], ds.attrs["frame_h"] = c.size_px
                     ev = evaluate(ds, truth, cd["target"])

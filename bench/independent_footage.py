@@ -75,7 +75,7 @@ class Case:
     full_well_e: float = 12000.0
     read_noise_e: float = 12.0
     bit_depth: int = 8
-    fmt: str = "png"  # png | tif | jpg (colour)
+    fmt: str = "png"  # png | tif | jpg (colour) | mp4 (one colour video, footage.mp4)
     write_calibration: bool = False
     seed: int = 7
     extra: dict = field(default_factory=dict)
@@ -291,6 +291,13 @@ def render_case(c: Case, folder: str | Path) -> Truth:
     dn_per_e = 0.9 * vmax / c.full_well_e
     # colour tint of the beads and the scene (B, G, R) for colour JPEG
     tint = np.array([0.92, 1.0, 0.97])
+    video = None
+    if c.fmt == "mp4":
+        video = cv2.VideoWriter(
+            str(folder / "footage.mp4"), cv2.VideoWriter_fourcc(*"mp4v"), c.fps, (w, h)
+        )
+        if not video.isOpened():
+            raise OSError("cannot open an mp4 writer")
     for f in range(c.n_frames):
         # each sub-sample at its own instant in the exposure (a fresh stratified permutation)
         tk = f * dt + c.exposure_frac * dt * ((rng.permutation(S) + rng.random(S)) / S - 0.5)
@@ -313,6 +320,10 @@ def render_case(c: Case, folder: str | Path) -> Truth:
         dn = np.clip(np.round(e * dn_per_e), 0, vmax)
         img = dn.astype(np.uint16 if c.bit_depth == 16 else np.uint8)
         name = folder / f"frame{f + 1}.{c.fmt}"
+        if video is not None:
+            col = np.clip(np.round(dn[:, :, None] * tint[None, None, :]), 0, 255).astype(np.uint8)
+            video.write(col)
+            continue
         if c.fmt == "jpg":
             col = np.clip(np.round(dn[:, :, None] * tint[None, None, :]), 0, 255).astype(np.uint8)
             ok = cv2.imwrite(str(name), col, [cv2.IMWRITE_JPEG_QUALITY, 92])
@@ -320,6 +331,8 @@ def render_case(c: Case, folder: str | Path) -> Truth:
             ok = cv2.imwrite(str(name), img)
         if not ok:
             raise OSError(f"cannot write {name}")
+    if video is not None:
+        video.release()
     lines = [
         f"fps = {c.fps!r}",
         f"omega_drive = {c.omega_drive!r}",

@@ -1,0 +1,145 @@
+"""PIV accuracy on footage from an independent renderer (bench/independent_footage.py).
+
+The renderer shares no code with ``shearzone.data_synthetic``: supersampled Lambertian spheres
+with a specular spot on a jittered hexagonal packing, exposure motion blur, Poisson-Gaussian noise,
+PRNU, a brightness drift, and a different wall and frame geometry. Frames are small (600 x 600 px
+at 0.4 mm/px, grains 5 px across) so that the module runs in well under 40 s; the tolerances are
+set for that resolution, with the reason beside each.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from shearzone.errors import CalibrationError, InputError
+from shearzone.piv import run_piv
+
+_PATH = Path(__file__).parents[1] / "bench" / "independent_footage.py"
+_spec = importlib.util.spec_from_file_location("independent_footage", _PATH)
+assert _spec is not None and _spec.loader is not None
+F = importlib.util.module_from_spec(_spec)
+sys.modules.setdefault("independent_footage", F)
+_spec.loader.exec_module(F)
+
+SMALL = dict(size_px=(600, 600), mm_per_px=0.4, center_offset_px=(9.3, -6.6), wall_width_mm=6.0)
+
+
+def _run(folder, truth, *, given: bool):
+    kw = dict(center_px=truth.center_px, mm_per_px=truth.mm_per_px) if given else {}
+    with warnings.catch_warnings():
+        # the axis check may warn about a sub-threshold offset; accuracy is what is tested here
+        warnings.simplefilter("ignore")
+        return run_piv(folder, progress=False, **kw)
+
+
+def _errors(ds, truth):
+    r = ds.r.values
+    sel = (r >= 5) & (r <= 95)
+    valid = ds.valid.values == 1
+    err = ds.omega_norm.values - truth.omega_norm(r)
+    return r, sel, valid, err
+
+
+@pytest.fixture(scope="module")
+def rough(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("rough")
+    case = F.Case(**SMALL, wall="bright", n_frames=24, fps=25.0, omega_drive=0.15, seed=3)
+    return folder, F.render_case(case, folder)
+
+
+def test_rough_bottom_given_calibration(rough):
+    folder, truth = rough
+    ds = _run(folder, truth, given=True)
+    r, sel, valid, err = _errors(ds, truth)
+    # every ring inside the frame holds hundreds of grains with sharp texture: all must be valid
+    assert valid[sel].mean() >= 0.95
+    # at 5 px grains the shear zone (delta 8 mm = 20 px) is sampled by few grains per ring;
+    # grain sampling gives ~1e-3 per ring there (piv.md target at 10 px/mm: 1.5e-3); 4e-3 is
+    # a generous bound for 2.5 px/mm that a correct ring correlation stays well under
+    rms = float(np.sqrt(np.mean(err[sel & valid] ** 2)))
+    assert rms < 4e-3, rms
+    # the rigid inner region (15-45 mm, omega = Omega exactly) must be unbiased to 1e-3
+    rigid = (r > 15) & (r < 45) & valid
+    assert abs(float(np.mean(err[rigid]))) < 1e-3
+    # omega0: the 5 mm disk is only 12 px in radius here; 2 % covers the few-pixel disk
+    assert abs(float(ds.omega0_norm) / truth.omega0_norm - 1) < 0.02
+    # the renderer turns the surface clockwise on screen
+    assert ds.attrs["rotation_sense_on_screen"] == "cw"
+
+
+def test_rough_bottom_auto_calibration_bright_wall(rough):
+    folder, truth = rough
+    ds = _run(folder, truth, given=False)
+    cx, cy = truth.center_px
+    # the wall edge is traced on ~1440 rays: a correct fit finds the axis to a fraction of a
+    # pixel (piv.md target 0.5 px) and R to 0.1 % (piv.md); at 250 px radius that is 0.25 px,
+    # so the scale is allowed 0.2 %
+    assert np.hypot(ds.attrs["center_px_x"] - cx, ds.attrs["center_px_y"] - cy) < 0.5
+    assert abs(ds.attrs["mm_per_px"] / truth.mm_per_px - 1) < 2e-3
+
+
+def test_ccw_sense_and_sign(tmp_path):
+    case = F.Case(**SMALL, wall="similar", sense="ccw", n_frames=20, fps=60.0, seed=4)
+    truth = F.render_case(case, tmp_path)
+    ds = _run(tmp_path, truth, given=True)
+    r, _sel, valid, _err = _errors(ds, truth)
+    assert ds.attrs["rotation_sense_on_screen"] == "ccw"
+    # omega is positive in the driving sense whatever the screen sense: the inner region
+    # must read +Omega (to 1 %; the sign error would be -2)
+    inner = (r > 10) & (r < 40) & valid
+    assert np.all(np.abs(ds.omega_norm.values[inner] - 1) < 0.01)
+
+
+def test_still_frames_read_zero(tmp_path):
+    case = F.Case(**SMALL, wall="bright", amplitude=0.0, n_frames=20, seed=5)
+    truth = F.render_case(case, tmp_path)
+    ds = _run(tmp_path, truth, given=True)
+    _r, sel, valid, err = _errors(ds, truth)
+    ok = sel & valid
+    assert valid[sel].mean() >= 0.95
+    # still grains: only noise moves; piv.md asks RMS <= 1e-4 (on larger frames); with 5 px
+    # grains and 20 frames 5e-4 is the bound for a correct method
+    assert float(np.sqrt(np.mean(err[ok] ** 2))) < 5e-4
+    # and the reported error must cover it: no ring more than 5 sigma from zero
+    z = err * abs(ds.attrs["omega_drive"]) / ds.omega_err.values
+    assert np.nanmax(np.abs(z[ok])) < 5
+
+
+def test_single_frame_is_refused(tmp_path):
+    case = F.Case(**SMALL, n_frames=1, seed=6)
+    truth = F.render_case(case, tmp_path)
+    with pytest.raises(InputError):
+        _run(tmp_path, truth, given=True)
+
+
+def test_no_wall_and_no_centre_is_refused(tmp_path):
+    # zoomed in: the frame shows only r < ~30 mm, no wall; without the calibration PIV must
+    # refuse rather than guess an axis and a scale
+    case = F.Case(size_px=(400, 300), mm_per_px=0.1, wall="none", n_frames=4, seed=7)
+    truth = F.render_case(case, tmp_path)
+    with pytest.raises(CalibrationError):
+        _run(tmp_path, truth, given=False)
+
+
+@pytest.mark.xfail(
+    reason="known weakness (bench_piv_independent): calibration._outer_disk assumes a bright "
+    "cell on a dark surround; a dark wall ring on a mid-grey table is not found",
+    strict=True,
+)
+def test_dark_wall_auto_calibration(tmp_path):
+    # R is where the grains end (interface.md) whatever the wall looks like
+    case = F.Case(**SMALL, wall="dark", n_frames=4, seed=8)
+    truth = F.render_case(case, tmp_path)
+    from shearzone.piv import FrameSequence, calibrate
+
+    img = np.mean([FrameSequence(tmp_path)[i] for i in range(4)], axis=0)
+    cal = calibrate(img, cell_radius_mm=100.0)
+    cx, cy = truth.center_px
+    assert np.hypot(cal.center_px[0] - cx, cal.center_px[1] - cy) < 0.5
+    assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
