@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import os
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Literal
 
 import cv2
 import numpy as np
 import xarray as xr
-from scipy import ndimage
+from scipy import ndimage, special
 
 from shearzone._files import atomic_folder, write_netcdf_atomic
 from shearzone._progress import Progress
@@ -22,10 +23,10 @@ from shearzone.experiment import Experiment, write_experiment
 from ._packing import Packing, pack_grains
 from ._params import Camera, Look, Scene
 from ._profiles import ErfProfile, Profile, TabulatedProfile, omega0_norm, profile_shape
-from ._render import Engine, composite, resolve_engine, splat
+from ._render import Engine, finish, resolve_engine, splat
 
-ImageFormat = Literal["png", "tif", "tiff", "jpg", "jpeg"]
-FORMATS = ("png", "tif", "tiff", "jpg", "jpeg")
+ImageFormat = Literal["png", "tif", "tiff", "jpg", "jpeg", "bmp"]
+FORMATS = ("png", "tif", "tiff", "jpg", "jpeg", "bmp")
 
 # Grey levels of the scene (fractions of full scale, before lamp, contrast and noise).
 GAP_LEVEL = 0.08  # deep, shadowed gaps between top-layer beads
@@ -38,6 +39,8 @@ CONTRAST_PIVOT = 0.25  # grey level kept fixed by Look.contrast
 def _check_profile(profile: object) -> Profile:
     if profile is None:
         return ErfProfile()
+    if isinstance(profile, str | os.PathLike):
+        return TabulatedProfile.from_file(profile)
     if not isinstance(profile, ErfProfile | TabulatedProfile):
         if not (hasattr(profile, "omega_norm") and hasattr(profile, "d_omega_norm_dr")):
             raise InputError(f"profile must be an ErfProfile or TabulatedProfile, got {profile!r}")
@@ -54,8 +57,8 @@ class _Scene:
         self.engine = resolve_engine(engine)
         if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0:
             raise InputError(f"seed (--seed) must be a non-negative integer, got {seed!r}")
-        ss = np.random.SeedSequence(int(seed))
-        s_pack, s_static, self._s_frames = ss.spawn(3)
+        self._entropy = int(seed)
+        s_pack, s_static = np.random.SeedSequence(self._entropy).spawn(2)
         self.packing: Packing = pack_grains(scene, rng=np.random.default_rng(s_pack))
         self.mm_per_px = camera.scale(scene)
         self.cx, self.cy = camera.center()
@@ -90,7 +93,7 @@ class _Scene:
         def step(edge_mm: float) -> np.ndarray:
             if sig_mm == 0:
                 return (rad >= edge_mm).astype(np.float64)
-            return 0.5 * _erfc((edge_mm - rad) / (math.sqrt(2) * sig_mm))
+            return 0.5 * special.erfc((edge_mm - rad) / (math.sqrt(2) * sig_mm))
 
         # stationary texture of the rim: smoothed noise, about a grain in size
         tex = rng.standard_normal(self.shape)
@@ -112,9 +115,10 @@ class _Scene:
         if look.glare > 0:
             # a stationary elongated reflection of the lamp in the top plate
             big_r_px = big_r / self.mm_per_px
-            gx = self.cx + 0.35 * big_r_px * math.cos(rng.uniform(0, 2 * math.pi))
-            gy = self.cy + 0.35 * big_r_px * math.sin(rng.uniform(0, 2 * math.pi))
-            t = rng.uniform(0, math.pi)
+            where = rng.uniform(0, 2 * math.pi)
+            gx = self.cx + 0.35 * big_r_px * math.cos(where)
+            gy = self.cy + 0.35 * big_r_px * math.sin(where)
+            t = rng.uniform(0, math.pi)  # orientation of the streak
             a_ = (xx - gx) * math.cos(t) + (yy - gy) * math.sin(t)
             b_ = -(xx - gx) * math.sin(t) + (yy - gy) * math.cos(t)
             glare = look.glare * np.exp(
@@ -123,38 +127,54 @@ class _Scene:
         return bg, lamp, glare
 
     # --- motion -------------------------------------------------------------------------------
-    def trajectories(self, n_frames: int, rng: np.random.Generator) -> Iterator[np.ndarray]:
-        """Yield polar angle (rad, drive sense) and radius (mm) of every grain, frame by frame."""
+    def frame_rng(self, kind: int, n: int) -> np.random.Generator:
+        """The generator of frame `n` for `kind` (1 motion, 2 camera): depends on (seed, n) only."""
+        return np.random.default_rng(np.random.SeedSequence(self._entropy, spawn_key=(kind, n)))
+
+    def trajectories(self, n_frames: int) -> Iterator[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Yield polar angle (rad, drive sense), radius (mm) and albedo of every grain, per frame.
+
+        Each grain sits at a site that turns rigidly, ``phi0 + omega(r_site) t``. A
+        rearrangement (probability ``1 - exp(-rearrangement |r d omega/dr| dt)`` per frame)
+        puts another bead there: a fresh offset from the site (tangential rms 0.3 d, radial
+        0.15 d, bounded) and a fresh albedo. Offsets are redrawn, not accumulated, so the packing
+        keeps its density (no holes open up) and the mean motion is the site's, exactly.
+        """
         p = self.packing
         dt = 1.0 / self.camera.fps
         rate = self.scene.rearrangement
         if rate == 0:
             for n in range(n_frames):
-                yield p.phi0 + self.omega_grain * (n * dt), p.r_mm
+                yield p.phi0 + self.omega_grain * (n * dt), p.r_mm, p.albedo
             return
-        phi = p.phi0.copy()
-        r = p.r_mm.copy()
-        omega = self.omega_grain.copy()
         d = self.scene.grain_diameter_mm
         big_r = self.scene.cell_radius_mm
+        dphi = np.zeros_like(p.phi0)
+        r = p.r_mm.copy()
+        albedo = p.albedo.copy()
         prob = -np.expm1(-rate * self.shear_rate_grain * dt)
         for n in range(n_frames):
             if n > 0:
-                phi += omega * dt
-                hit = rng.random(p.r_mm.size) < prob
-                k = int(hit.sum())
+                rng = self.frame_rng(1, n)
+                hit = np.flatnonzero(rng.random(p.r_mm.size) < prob)
+                k = hit.size
                 if k:
-                    # re-place about the grain's home radius (no net radial drift) with an
-                    # angular kick of half a grain: the grain decorrelates, the mean flow stays
-                    r_new = p.r_mm[hit] + np.clip(rng.normal(0, 0.25 * d, k), -0.5 * d, 0.5 * d)
-                    r_new = np.clip(r_new, p.radius_mm[hit], big_r - p.radius_mm[hit])
-                    phi[hit] += rng.normal(0, 0.5 * d, k) / np.maximum(r_new, d)
+                    dr = np.clip(rng.normal(0.0, 0.15 * d, k), -0.3 * d, 0.3 * d)
+                    r_new = np.clip(p.r_mm[hit] + dr, p.radius_mm[hit], big_r - p.radius_mm[hit])
+                    ds = np.clip(rng.normal(0.0, 0.3 * d, k), -0.6 * d, 0.6 * d)
                     r[hit] = r_new
-                    omega[hit] = self.scene.omega_drive * self.profile.omega_norm(r_new)
-            yield phi, r
+                    dphi[hit] = ds / np.maximum(r_new, d)
+                    albedo[hit] = rng.uniform(0.8, 1.2, k)
+            yield p.phi0 + self.omega_grain * (n * dt) + dphi, r, albedo
 
     # --- one frame ----------------------------------------------------------------------------
-    def render(self, phi: np.ndarray, r_mm: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    def render(
+        self,
+        phi: np.ndarray,
+        r_mm: np.ndarray,
+        rng: np.random.Generator,
+        albedo: np.ndarray | None = None,
+    ) -> np.ndarray:
         look = self.look
         rpx = r_mm / self.mm_per_px
         x = self.cx + rpx * np.cos(phi)
@@ -163,36 +183,38 @@ class _Scene:
             x,
             y,
             self.radius_px,
-            self.packing.albedo,
+            self.packing.albedo if albedo is None else albedo,
             shape=self.shape,
             sigma=look.blur_px,
             sharp=look.sharp,
             engine=self.engine,
         )
-        img = composite(cover, body, spec, self.background)
-        if look.contrast != 1.0:
-            img = CONTRAST_PIVOT + look.contrast * (img - CONTRAST_PIVOT)
         gain = 1.0 + look.flicker * rng.standard_normal() if look.flicker > 0 else 1.0
-        img *= self.lamp * gain
-        img += self.glare
-        if look.read_noise > 0 or look.shot_noise > 0:
-            var = look.read_noise**2 + look.shot_noise * np.maximum(img, 0.0)
-            img += np.sqrt(var) * rng.standard_normal(self.shape, dtype=np.float32)
-        top = 2**self.camera.bit_depth - 1
-        out = np.clip(img * top + 0.5, 0, top)
-        return out.astype(np.uint8 if self.camera.bit_depth == 8 else np.uint16)
-
-
-def _erfc(z: np.ndarray) -> np.ndarray:
-    from scipy import special
-
-    return special.erfc(z)
+        noisy = look.read_noise > 0 or look.shot_noise > 0
+        noise = rng.standard_normal(self.shape, dtype=np.float32) if noisy else None
+        return finish(
+            cover,
+            body,
+            spec,
+            background=self.background,
+            lamp=self.lamp,
+            glare=self.glare if look.glare > 0 else None,
+            gain=gain,
+            contrast=look.contrast,
+            pivot=CONTRAST_PIVOT,
+            read_noise=look.read_noise,
+            shot_noise=look.shot_noise,
+            noise=noise,
+            bit_depth=self.camera.bit_depth,
+            engine=self.engine,
+        )
 
 
 def render_frames(
-    profile: ErfProfile | TabulatedProfile | None = None,
+    profile: ErfProfile | TabulatedProfile | str | os.PathLike[str] | None = None,
     *,
-    n_frames: int,
+    n_frames: int | None = None,
+    frame_indices: Sequence[int] | None = None,
     scene: Scene | None = None,
     camera: Camera | None = None,
     look: Look | None = None,
@@ -203,14 +225,19 @@ def render_frames(
 
     Parameters
     ----------
-    profile : ErfProfile or TabulatedProfile, optional
-        omega(r)/Omega; default :class:`ErfProfile` ().
-    n_frames : int
-        Number of frames; frame n is at time ``n / camera.fps`` (s).
+    profile : ErfProfile, TabulatedProfile or path-like, optional
+        omega(r)/Omega; a path is read with :meth:`TabulatedProfile.from_file` (a ``model.nc``
+        or a text table); default :class:`ErfProfile` ().
+    n_frames : int, optional
+        Render frames 0 .. n_frames - 1; frame n is at time ``n / camera.fps`` (s).
+    frame_indices : sequence of int, optional
+        Instead of `n_frames`: render only these frame numbers (increasing, >= 0), e.g. a pair
+        hundreds of frames apart. Frame n is the same whichever others are rendered.
     scene, camera, look : optional
         Parameter sets (defaults: the paper's cell at 1000 x 1000 px).
     seed : int
-        The only source of randomness (packing, texture, flicker, noise, rearrangements).
+        The only source of randomness (packing, texture, flicker, noise, rearrangements); each
+        frame's flicker, noise and rearrangements depend on (seed, frame number) only.
     engine : {"auto", "numba", "numpy"}
         Rendering engine; both give the same images.
 
@@ -219,8 +246,7 @@ def render_frames(
     numpy.ndarray
         Grey frames of shape (H, W), uint8 or uint16 as ``camera.bit_depth``; row 0 is the top.
     """
-    if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or n_frames < 1:
-        raise InputError(f"n_frames (--frames) must be a positive integer, got {n_frames!r}")
+    indices = _frame_indices(n_frames, frame_indices)
     st = _Scene(
         _check_profile(profile),
         scene or Scene(),
@@ -229,17 +255,35 @@ def render_frames(
         seed,
         engine,
     )
-    return _frames(st, int(n_frames))
+    return _frames(st, indices)
 
 
-def _frames(st: _Scene, n_frames: int) -> Iterator[np.ndarray]:
-    rng_motion, rng_frames = (np.random.default_rng(s) for s in st._s_frames.spawn(2))
-    for phi, r in st.trajectories(n_frames, rng_motion):
-        yield st.render(phi, r, rng_frames)
+def _frame_indices(n_frames: object, frame_indices: Sequence[int] | None) -> list[int]:
+    if (n_frames is None) == (frame_indices is None):
+        raise InputError("give exactly one of n_frames (--frames) and frame_indices")
+    if frame_indices is None:
+        if isinstance(n_frames, bool) or not isinstance(n_frames, int | np.integer) or n_frames < 1:
+            raise InputError(f"n_frames (--frames) must be a positive integer, got {n_frames!r}")
+        return list(range(int(n_frames)))
+    idx = list(frame_indices)
+    if not idx or not all(
+        isinstance(i, int | np.integer) and not isinstance(i, bool) and i >= 0 for i in idx
+    ):
+        raise InputError(f"frame_indices must be non-negative integers, got {idx!r}")
+    if any(b <= a for a, b in itertools.pairwise(idx)):
+        raise InputError(f"frame_indices must be strictly increasing, got {idx!r}")
+    return [int(i) for i in idx]
+
+
+def _frames(st: _Scene, indices: list[int]) -> Iterator[np.ndarray]:
+    wanted = set(indices)
+    for n, (phi, r, albedo) in enumerate(st.trajectories(max(indices) + 1)):
+        if n in wanted:
+            yield st.render(phi, r, st.frame_rng(2, n), albedo)
 
 
 def truth_dataset(
-    profile: ErfProfile | TabulatedProfile | None = None,
+    profile: ErfProfile | TabulatedProfile | str | os.PathLike[str] | None = None,
     *,
     scene: Scene | None = None,
     camera: Camera | None = None,
@@ -252,8 +296,9 @@ def truth_dataset(
 
     Parameters
     ----------
-    profile : ErfProfile or TabulatedProfile, optional
-        omega(r)/Omega; default :class:`ErfProfile` ().
+    profile : ErfProfile, TabulatedProfile or path-like, optional
+        omega(r)/Omega; a path is read with :meth:`TabulatedProfile.from_file` (a ``model.nc``
+        or a text table); default :class:`ErfProfile` ().
     scene, camera, look : optional
         Parameter sets; recorded as attributes.
     seed : int
@@ -321,6 +366,8 @@ def truth_dataset(
         "rotation_sense_on_screen": camera.rotation_sense,
         "shape_convention": "R_s at the peak of s=-d(omega/Omega)/dr, delta=sqrt(2 var_s(r)); "
         "exact erf parameters for an erf profile",
+        "frame_time_convention": "frame n (file frame_<n>) is at t = n / fps",
+        "pixel_convention": "pixel (row i, column j) has its centre at (x=j, y=i)",
         "frame_width_px": camera.size_px[0],
         "frame_height_px": camera.size_px[1],
         "bit_depth": camera.bit_depth,
@@ -351,7 +398,7 @@ def write_frame(path: Path, frame: np.ndarray, fmt: str) -> None:
 
 def synthesize(
     outdir: str | os.PathLike[str],
-    profile: ErfProfile | TabulatedProfile | None = None,
+    profile: ErfProfile | TabulatedProfile | str | os.PathLike[str] | None = None,
     *,
     n_frames: int = 60,
     scene: Scene | None = None,
@@ -372,16 +419,17 @@ def synthesize(
     ----------
     outdir : path-like
         The folder to create (absent or empty unless `force`).
-    profile : ErfProfile or TabulatedProfile, optional
-        omega(r)/Omega; default :class:`ErfProfile` ().
+    profile : ErfProfile, TabulatedProfile or path-like, optional
+        omega(r)/Omega; a path is read with :meth:`TabulatedProfile.from_file` (a ``model.nc``
+        or a text table); default :class:`ErfProfile` ().
     n_frames : int
         Number of frames ``frame_000000.<ext>``, ...; frame n is at ``n / fps`` (s).
     scene, camera, look : optional
         Parameter sets.
     seed : int
         The only source of randomness.
-    image_format : {"png", "tif", "tiff", "jpg", "jpeg"}
-        Frame file type; JPEG frames are 8-bit colour.
+    image_format : {"png", "tif", "tiff", "jpg", "jpeg", "bmp"}
+        Frame file type; JPEG frames are 8-bit colour, BMP 8-bit grey; PNG and TIFF 8 or 16 bit.
     calibration : bool
         Write ``center_px`` and ``mm_per_px`` to ``experiment.toml`` (False: PIV must find them
         from the wall; ``truth.nc`` has them anyway).
@@ -412,8 +460,10 @@ def synthesize(
     camera = camera or Camera()
     scene = scene or Scene()
     look = look or Look()
-    if fmt in ("jpg", "jpeg") and camera.bit_depth != 8:
-        raise InputError("--bit-depth 16 cannot be written as JPEG; use png or tiff")
+    if fmt in ("jpg", "jpeg", "bmp") and camera.bit_depth != 8:
+        kind = "BMP" if fmt == "bmp" else "JPEG"
+        raise InputError(f"--bit-depth 16 cannot be written as {kind}; use png or tiff")
+    profile = _check_profile(profile)
     frames = render_frames(
         profile, n_frames=n_frames, scene=scene, camera=camera, look=look, seed=seed, engine=engine
     )

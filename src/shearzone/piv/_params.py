@@ -30,6 +30,9 @@ class PivParams:
     sample_spacing_px : float
         Spacing of the polar samples along the angle at each ring's outer edge, and along the
         radius (px). 1 px samples the image at its own resolution.
+    row_spacing_px : float
+        Radial spacing of the polar rows within a ring (px). Rows closer than the grain size
+        see overlapping texture; wider spacing trades a little precision for speed.
     min_wavelength_px : float
         Shortest texture wavelength used in the correlation (px along the ring). Shorter
         wavelengths carry mostly aliasing, noise and the error of bilinear interpolation, which is
@@ -54,6 +57,16 @@ class PivParams:
     max_shift_fraction : float
         Peaks farther than this fraction of the circumference (each way) count as at the edge of
         the search range; the ring is not valid at that lag.
+    min_texture_fraction : float
+        A ring whose texture (standard deviation of the intensity in the band used) is below
+        this fraction of the median ring's is not measured (flat, blank or saturated).
+    texture_error : float
+        Systematic error of a ring from the texture of its grains, as a fraction of omega times
+        d / r (d the grain diameter): the grains a ring cuts at its edges are seen in part, and
+        a grain's lamp-facing highlight translates with it instead of turning; the same grains
+        are in every block of pairs, so the block scatter misses it. Calibrated on synthetic
+        rigid rotation (1000 px frames, 0.22 mm/px, seeds 1-2: RMS relative error about
+        7e-4 at r = 10 mm, falling as 1/r); added to ``omega_err`` in quadrature.
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -69,6 +82,7 @@ class PivParams:
     r_max_mm: float | None = None
     wall_margin_mm: float = 1.0
     sample_spacing_px: float = 1.0
+    row_spacing_px: float = 1.5
     min_wavelength_px: float = 5.0
     max_wavelength_mm: float = 12.0
     max_lag_frames: int | None = None
@@ -78,6 +92,8 @@ class PivParams:
     min_peak_strength: float = 0.15
     max_peak_ratio: float = 0.8
     max_shift_fraction: float = 0.25
+    min_texture_fraction: float = 0.03
+    texture_error: float = 3.5e-3
     omega0_radius_mm: float = 5.0
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -93,6 +109,7 @@ class PivParams:
         for name in (
             "ring_width_mm",
             "sample_spacing_px",
+            "row_spacing_px",
             "min_wavelength_px",
             "max_wavelength_mm",
             "omega0_radius_mm",
@@ -125,6 +142,8 @@ class PivParams:
         _check(0 <= self.min_peak_strength < 1, "min_peak_strength must be in [0, 1)")
         _check(0 < self.max_peak_ratio <= 1, "max_peak_ratio must be in (0, 1]")
         _check(0 < self.max_shift_fraction <= 0.5, "max_shift_fraction must be in (0, 0.5]")
+        _check(0 <= self.min_texture_fraction < 1, "min_texture_fraction must be in [0, 1)")
+        _check(self.texture_error >= 0, "texture_error must be >= 0")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

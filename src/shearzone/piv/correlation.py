@@ -19,10 +19,17 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["PeakResult", "accumulate_pair", "accumulate_power", "correlation_peak", "lag_schedule"]
+__all__ = [
+    "PeakResult",
+    "accumulate_pair",
+    "accumulate_pairs",
+    "accumulate_power",
+    "correlation_peak",
+    "lag_schedule",
+]
 
 
-@numba.njit(parallel=True, cache=True, fastmath=False)
+@numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _mac(acc, a, b, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover - numba
     n_rings = len(n_k)
     for i in numba.prange(n_rings):
@@ -38,7 +45,7 @@ def _mac(acc, a, b, row_start, spec_offset, ring_offset, n_k):  # pragma: no cov
                 )
 
 
-@numba.njit(parallel=True, cache=True, fastmath=False)
+@numba.njit(parallel=True, cache=True, fastmath=False, nogil=True)
 def _pow(acc, a, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover - numba
     n_rings = len(n_k)
     for i in numba.prange(n_rings):
@@ -49,6 +56,75 @@ def _pow(acc, a, row_start, spec_offset, ring_offset, n_k):  # pragma: no cover 
             for k in range(nk):
                 x = a[s + k]
                 acc[o + k] += x.real * x.real + x.imag * x.imag
+
+
+@numba.njit(parallel=True, cache=True, fastmath=True, nogil=True)
+def _mac_multi(
+    cross, power, store, slot_a, target, slot_b, row_start, spec_offset, ring_offset, n_k
+):  # pragma: no cover - numba
+    """For every pair j: cross[target[j]] += sum_rows conj(store[slot_a[j]]) store[slot_b];
+    and power += sum_rows |store[slot_b]|^2 (one pass over the current frame's spectrum)."""
+    n_rings = len(n_k)
+    n_p = len(slot_a)
+    for i in numba.prange(n_rings):
+        nk = n_k[i]
+        o = ring_offset[i]
+        for row in range(row_start[i], row_start[i + 1]):
+            s = spec_offset[row]
+            yb = store[slot_b, s : s + nk]
+            for k in range(nk):
+                y = yb[k]
+                power[o + k] += y.real * y.real + y.imag * y.imag
+            for j in range(n_p):
+                xa = store[slot_a[j], s : s + nk]
+                cj = cross[target[j], o : o + nk]
+                for k in range(nk):
+                    x = xa[k]
+                    y = yb[k]
+                    cj[k] += complex(
+                        x.real * y.real + x.imag * y.imag, x.real * y.imag - x.imag * y.real
+                    )
+
+
+def accumulate_pairs(
+    cross: np.ndarray,
+    power: np.ndarray,
+    store: np.ndarray,
+    slot_a: np.ndarray,
+    target: np.ndarray,
+    slot_b: int,
+    grid,
+) -> None:
+    """Accumulate several pairs that share their later frame, and that frame's power, at once.
+
+    Parameters
+    ----------
+    cross : ndarray of complex128, shape (n_targets, grid.ring_offset[-1])
+        Accumulators; pair j adds to row ``target[j]``.
+    power : ndarray of float64, shape (grid.ring_offset[-1],)
+        Power accumulator of the later frames.
+    store : ndarray of complex64, shape (n_slots, grid.n_spec)
+        Row spectra of the frames kept.
+    slot_a : ndarray of int
+        Store slot of each pair's earlier frame.
+    target : ndarray of int
+        Accumulator row of each pair.
+    slot_b : int
+        Store slot of the later (current) frame.
+    grid : RingGrid
+    """
+    _mac_multi(
+        cross,
+        power,
+        store,
+        np.asarray(slot_a, dtype=np.int64),
+        np.asarray(target, dtype=np.int64),
+        int(slot_b),
+        grid.row_start,
+        grid.spec_offset,
+        grid.ring_offset,
+        grid.n_k,
+    )
 
 
 def accumulate_pair(acc: np.ndarray, a: np.ndarray, b: np.ndarray, grid) -> None:
@@ -128,12 +204,18 @@ class PeakResult:
     converged: bool
 
 
-def _newton(cr: np.ndarray, ci: np.ndarray, k: np.ndarray, phi: float, dphi: float):
+@numba.njit(cache=True)
+def _newton(cr, ci, k, phi, dphi):  # pragma: no cover - numba
     """Refine a maximum of f(phi) = sum cr cos(k phi) - ci sin(k phi) near `phi`."""
+    step = 1.0
     for _ in range(30):
-        c, s = np.cos(k * phi), np.sin(k * phi)
-        d1 = np.dot(k, -cr * s - ci * c)
-        d2 = np.dot(k * k, -cr * c + ci * s)
+        d1 = 0.0
+        d2 = 0.0
+        for j in range(len(k)):
+            c = np.cos(k[j] * phi)
+            s = np.sin(k[j] * phi)
+            d1 += k[j] * (-cr[j] * s - ci[j] * c)
+            d2 += k[j] * k[j] * (-cr[j] * c + ci[j] * s)
         if not d2 < 0:
             return phi, False
         step = -d1 / d2
@@ -151,7 +233,10 @@ def refine_peak(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float
     """
     k = np.arange(len(cross), dtype=float)
     wc = weights * cross
-    return _newton(wc.real, wc.imag, k, float(phi0), float(dphi))
+    phi, ok = _newton(
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phi0), float(dphi)
+    )
+    return float(phi), bool(ok)
 
 
 def correlation_peak(
@@ -229,7 +314,9 @@ def correlation_peak(
     rest = f[~lobe]
     ratio = float(max(rest.max(), 0.0) / fmax) if rest.size else 0.0
     k = np.arange(nk, dtype=float)
-    phi, ok = _newton(wc.real, wc.imag, k, float(phis[j]), dphi)
+    phi, ok = _newton(
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phis[j]), dphi
+    )
     at_edge = abs(phis[j]) >= lim - dphi or abs(phi) > lim
     c, s = np.cos(k * phi), np.sin(k * phi)
     peak = float(np.dot(wc.real, c) - np.dot(wc.imag, s))

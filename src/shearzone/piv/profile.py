@@ -19,6 +19,21 @@ in terms of r for temporally separated frames"):
    longer lag divides a given shift error by more frames; grain rearrangement in the shear zone
    weakens and scatters the peak at long lags, which the block scatter sees. So the rule picks
    long lags where the surface turns rigidly or slowly and short ones in the shear zone.
+5. omega0, the mean angular velocity within 5 mm of the axis, is measured as the rigid rotation
+   of the central disk: the ensemble cross-spectra of all rings inside the disk (weighted by a
+   linear taper one grain wide about its edge) are summed at equal angular wavenumber and one
+   peak is taken. Why: the rings there hold few pixels (a 1 mm ring at r = 1 mm has ~150 at
+   0.2 mm/px) and few grains, so their own peaks are noisy, and an area-weighted mean of ring
+   values inherits the worst of them through 1/r. The disk as one rigid body uses every pixel
+   with the weight that minimises the error (each row counts by its angular texture energy,
+   which grows as r^2), so its error is set by the outer, best-resolved part of the disk. It
+   equals the area-weighted mean whenever omega is uniform over the disk, which holds in every
+   profile where the shear zone lies well outside 5 mm (R_s - 5 mm >> delta: the central region
+   turns rigidly, as in the paper's Fig. 1b); where omega varies inside the disk it weights the
+   outer part more. That difference is corrected with a smooth fit of the ring profile
+   near the axis (:func:`nonrigid_correction`), which is zero within its error on a rigid
+   centre and removes the bias where the shear zone reaches the disk
+   (``tests/test_piv_profile.py::test_omega0_when_the_centre_is_sheared``).
 """
 
 from __future__ import annotations
@@ -28,6 +43,8 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import cv2
+import numba
 import numpy as np
 import xarray as xr
 
@@ -37,13 +54,12 @@ from shearzone.errors import FrameError, InputError
 
 from ._params import PivParams
 from .correlation import (
-    accumulate_pair,
-    accumulate_power,
+    accumulate_pairs,
     correlation_peak,
     lag_schedule,
     refine_peak,
 )
-from .polar import RingGrid, polar_grid, ring_spectra
+from .polar import RingGrid, polar_grid, ring_spectra, unwrap_polar
 
 __all__ = [
     "RingAccumulator",
@@ -51,8 +67,12 @@ __all__ = [
     "analyse",
     "grain_sampling_error",
     "measure_profile",
+    "nonrigid_correction",
     "ring_edges",
 ]
+
+
+MAX_STORE_BYTES = 3 * 2**30  # frames' spectra kept for long lags
 
 
 def ring_edges(r_max_mm: float, ring_width_mm: float) -> np.ndarray:
@@ -100,7 +120,7 @@ def accumulate_rings(
 
     Parameters
     ----------
-    frames : iterable of ndarray
+    frames : iterable of ndarray (or of lists of strips from :func:`unwrap_polar`)
         Grey frames in time order (exactly `n_frames` of them).
     grid : RingGrid
         The polar sampling (:func:`~shearzone.piv.polar.polar_grid`).
@@ -141,31 +161,48 @@ def accumulate_rings(
                 best = max(best, t + lag)
         return best
 
-    store: dict[int, np.ndarray] = {}
+    # how many frames must be kept at once (simulated; cheap)
+    until_all = [last_use(t) for t in range(n_frames)]
+    alive = np.zeros(n_frames + 1, dtype=np.int64)
+    for t0, u in enumerate(until_all):
+        if u > t0:
+            alive[t0] += 1
+            alive[u] -= 1
+    n_slots = int(np.cumsum(alive).max()) + 1
+    need = n_slots * grid.n_spec * 8
+    if need > MAX_STORE_BYTES:
+        raise InputError(
+            f"keeping {n_slots} frames' spectra needs {need / 2**30:.1f} GiB; "
+            "lower --max-lag-frames or use a coarser --ring-width-mm/--step"
+        )
+    store = np.empty((n_slots, grid.n_spec), dtype=np.complex64)
+    free = list(range(n_slots))
+    slot_of: dict[int, int] = {}
     until: dict[int, int] = {}
-    free: list[np.ndarray] = []
+    flat_cross = cross.reshape(len(sched) * nb, nrs)
     work = np.empty(grid.map_x.shape, dtype=np.float32)
     t = -1
     for t, frame in enumerate(frames):
         if t >= n_frames:
             raise InputError("internal: more frames than announced")
-        buf = free.pop() if free else np.empty(grid.n_spec, dtype=np.complex64)
-        spec = ring_spectra(frame, grid, out=buf, work=work)
-        accumulate_power(power, spec, grid)
+        sb = free.pop()
+        ring_spectra(frame, grid, out=store[sb], work=work)
+        slots, targets = [], []
         for li, (lag, step, npl) in enumerate(sched):
             tp = t - lag
             if tp >= 0 and tp % step == 0:
                 b = (tp // step) * nb // npl
-                accumulate_pair(cross[li, b], store[tp], spec, grid)
+                slots.append(slot_of[tp])
+                targets.append(li * nb + b)
                 n_pairs[li, b] += 1
-        u = last_use(t)
-        if u > t:
-            store[t] = spec
-            until[t] = u
+        accumulate_pairs(flat_cross, power, store, slots, targets, sb, grid)
+        if until_all[t] > t:
+            slot_of[t] = sb
+            until[t] = until_all[t]
         else:
-            free.append(spec)
+            free.append(sb)
         for old in [k for k, v in until.items() if v <= t]:
-            free.append(store.pop(old))
+            free.append(slot_of.pop(old))
             del until[old]
         if progress is not None:
             progress.update()
@@ -287,12 +324,21 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
     }
     rc = g.centers_mm
     weights = []
+    texture = np.zeros(n)  # band variance of the texture per sample (counts^2)
     for i in range(n):
         o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
         w = _band_weights(o1 - o0, rc[i], g.mm_per_px, p)
         weights.append(w)
+        texture[i] = 2 * float(np.dot(w, acc.power[o0:o1])) / (g.n_rows[i] * g.n_theta[i] ** 2)
+    tex_ref = float(np.median(texture[g.inside])) if g.inside.any() else 0.0
+    out["texture"] = texture
+    for i in range(n):
+        o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
+        w = weights[i]
         if not g.inside[i] or w.sum() == 0:
             continue
+        if texture[i] < (p.min_texture_fraction**2) * tex_ref:
+            continue  # no texture: a flat, saturated or blank ring
         pw = float(np.dot(w, acc.power[o0:o1]))
         ests = [
             _estimate(acc.cross[li, :, o0:o1], acc.n_pairs[li], w, pw, p)
@@ -321,6 +367,13 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
         taper = (g.edges_mm[1:] <= r0 + 1e-9).astype(float)
     disk = [i for i in range(n) if taper[i] > 0]
     out.update(omega0_img=np.nan, omega0_err=np.nan, omega0_lag=0, omega0_strength=np.nan)
+    # weight of each ring in the rigid-disk peak: the curvature of its correlation at zero lag
+    kappa = np.zeros(n)
+    for i in disk:
+        o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
+        k = np.arange(o1 - o0, dtype=float)
+        kappa[i] = taper[i] * float(np.dot(weights[i] * k * k, acc.power[o0:o1]))
+    out["omega0_kappa"] = kappa
     if disk and all(g.inside[i] for i in disk):
         nk0 = max(int(g.n_k[i]) for i in disk)
         w0 = np.zeros(nk0)
@@ -399,6 +452,47 @@ def grain_sampling_error(
     return out
 
 
+def nonrigid_correction(
+    edges_mm: np.ndarray,
+    omega: np.ndarray,
+    omega_err: np.ndarray,
+    valid: np.ndarray,
+    kappa: np.ndarray,
+    *,
+    radius_mm: float = 5.0,
+    fit_radius_mm: float = 11.0,
+) -> tuple[float, float]:
+    """What to add to the rigid-disk omega0 to make it the area-weighted mean over the disk.
+
+    The rigid-disk peak weights each ring by `kappa` (its angular texture energy, growing as
+    r^2 or faster); omega0 is defined with area weights. A smooth even polynomial
+    ``a + b r^2 + c r^4`` fitted (weights 1/omega_err^2) to the rings inside `fit_radius_mm`
+    gives both weighted means; their difference is the correction, and the fit's covariance its
+    error. On a rigidly turning centre the correction is zero within its (small) error.
+
+    Returns
+    -------
+    correction, error : float
+        In the units of `omega`; (0, 0) when fewer than four rings can be fitted.
+    """
+    r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    ok = (valid == 1) & (r < fit_radius_mm) & np.isfinite(omega) & (omega_err > 0)
+    if ok.sum() < 4 or kappa.sum() <= 0:
+        return 0.0, 0.0
+    basis = np.column_stack([np.ones_like(r), r**2, r**4])
+    wts = 1.0 / omega_err[ok] ** 2
+    a = basis[ok] * np.sqrt(wts)[:, None]
+    y = omega[ok] * np.sqrt(wts)
+    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
+    cov = np.linalg.pinv(a.T @ a)
+    inner = edges_mm[1:] <= radius_mm + 1e-9
+    area = np.where(inner, edges_mm[1:] ** 2 - edges_mm[:-1] ** 2, 0.0)
+    if area.sum() <= 0:
+        return 0.0, 0.0
+    g = (area / area.sum() - kappa / kappa.sum()) @ basis  # linear functional on the coefficients
+    return float(g @ coef), float(np.sqrt(max(g @ cov @ g, 0.0)))
+
+
 def _sense(omega_img: np.ndarray, valid: np.ndarray) -> int:
     """+1 when the fastest-turning valid rings turn with increasing image angle (cw on screen)."""
     om = np.where(valid == 1, omega_img, np.nan)
@@ -471,11 +565,26 @@ def measure_profile(
         edges,
         shape,
         sample_spacing_px=p.sample_spacing_px,
+        row_spacing_px=p.row_spacing_px,
         min_wavelength_px=p.min_wavelength_px,
     )
-    it = frames.iter_frames() if hasattr(frames, "iter_frames") else iter(frames)
-    with Progress(n_frames, "piv", enabled=progress) as bar:
-        acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar)
+    if hasattr(frames, "iter_frames"):
+        # the reader thread decodes and unwraps; this thread transforms and accumulates
+        it = frames.iter_frames(transform=lambda f: unwrap_polar(f, grid))
+    else:
+        it = iter(frames)
+    # two threads, one a core: the reader decodes and unwraps, this one transforms and
+    # accumulates. OpenCV's and numba's own worker threads would only fight them (numba's
+    # OpenMP workers spin between calls): measured 31 fps with them, 47 without.
+    threads, nthreads = cv2.getNumThreads(), numba.get_num_threads()
+    cv2.setNumThreads(1)
+    numba.set_num_threads(1)
+    try:
+        with Progress(n_frames, "piv", enabled=progress) as bar:
+            acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar)
+    finally:
+        cv2.setNumThreads(threads)
+        numba.set_num_threads(nthreads)
     dt = frame_step / fps
     res = analyse(acc, dt_s=dt, params=p)
     sense = _sense(res["omega_img"], res["valid"])
@@ -483,9 +592,29 @@ def measure_profile(
     err_grain = grain_sampling_error(
         edges, omega, res["valid"], grain_diameter_mm=grain_diameter_mm
     )
-    omega_err = np.sqrt(res["omega_err"] ** 2 + err_grain**2)
+    r_c = grid.centers_mm
+    err_texture = p.texture_error * np.abs(omega) * grain_diameter_mm / r_c
+    omega_err = np.sqrt(res["omega_err"] ** 2 + err_grain**2 + err_texture**2)
     om_d = abs(float(omega_drive))
     omega0 = sense * res["omega0_img"]
+    r0_eff = 0.8 * p.omega0_radius_mm
+    corr, corr_err = nonrigid_correction(
+        edges,
+        omega,
+        omega_err,
+        res["valid"],
+        res["omega0_kappa"],
+        radius_mm=p.omega0_radius_mm,
+        fit_radius_mm=p.omega0_radius_mm + 3 * grain_diameter_mm,
+    )
+    omega0 = omega0 + corr
+    omega0_err = float(
+        np.sqrt(
+            res["omega0_err"] ** 2
+            + (p.texture_error * abs(omega0) * grain_diameter_mm / r0_eff) ** 2
+            + corr_err**2
+        )
+    )
     r = grid.centers_mm
     ds = xr.Dataset(
         {
@@ -504,8 +633,8 @@ def measure_profile(
                 np.where(res["valid"] == 1, omega_err, np.nan),
                 {
                     "units": "rad s-1",
-                    "long_name": "standard error of omega: scatter of blocks of pairs and "
-                    "grain sampling, in quadrature",
+                    "long_name": "standard error of omega: scatter of blocks of pairs, "
+                    "grain sampling and grain texture, in quadrature",
                 },
             ),
             "omega_err_blocks": (
@@ -563,7 +692,7 @@ def measure_profile(
             ),
             "omega0_err": (
                 (),
-                res["omega0_err"],
+                omega0_err,
                 {"units": "rad s-1", "long_name": "standard error of omega0"},
             ),
             "omega0_norm": ((), omega0 / om_d, {"units": "1", "long_name": "omega0 / Omega"}),
