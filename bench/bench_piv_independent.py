@@ -208,6 +208,21 @@ def _cases(quick: bool) -> list[dict[str, Any]]:
             target=rough,
         ),
         dict(
+            name="wall ~ grains, 6 mm wall, 600x600 (rim near frame edge)",
+            case=F.Case(
+                size_px=(600, 600),
+                mm_per_px=0.4,
+                center_offset_px=(9.3, -6.6),
+                wall="similar",
+                wall_width_mm=6.0,
+                n_frames=30,
+                seed=4,
+            ),
+            cals=("auto",),
+            expect="measure",
+            target=rough,
+        ),
+        dict(
             name="1 frame",
             case=F.Case(**small, n_frames=1, seed=20),
             cals=("given",),
