@@ -127,3 +127,15 @@ def test_exact_zero_errors_keep_their_rings():
     err = np.where((w > 1e-6) & (w < 1 - 1e-6), 1e-3, 0.0)
     z = shear_rate_zone(r, w, omega_norm_err=err)
     assert z.R_s_mm == pytest.approx(70.7, abs=0.3)  # a zone of one lattice cell (2 mm)
+
+
+def test_errors_growing_with_shear_rate_keep_the_zone(rng):
+    """PIV errors grow with |d omega/dr|: the zone's rings must not be taken for outliers."""
+    r = np.arange(0.5, 100.0, 1.0)
+    w = erf_profile(r, 60.0, 8.0, 1.0)
+    s = np.exp(-(((r - 60.0) / 8.0) ** 2))
+    err = 2e-4 + 3.3e-3 * s  # measured shape: 2e-4 off the zone, 3.5e-3 at its centre
+    z = shear_rate_zone(r, w + rng.normal(0, 1, r.size) * err, omega_norm_err=err)
+    # Before the local rule the zone was dropped: R_s 58.1 +- 1.7 mm for a true 60.
+    assert z.R_s_mm == pytest.approx(60.0, abs=3 * z.R_s_err_mm)
+    assert z.R_s_err_mm < 0.8 and z.delta_mm == pytest.approx(8.0, rel=0.03)

@@ -140,9 +140,11 @@ def shear_rate_zone(
     min_points : int
         Fewer usable points than this give NaN.
     omega_norm_err : array (n,), optional
-        One-sigma errors of `omega_norm` (1), for the error estimate. Rings whose error exceeds
-        ten times the median error are left out: near the axis a PIV ring holds few pixels, and
-        one such ring's jump can exceed the whole shear-zone peak.
+        One-sigma errors of `omega_norm` (1), for the error estimate. A ring whose error
+        exceeds ten times the median of its ten nearest neighbours' is left out (one such ring's
+        jump can exceed the whole shear-zone peak). The comparison is local because a PIV
+        error grows with the shear rate: the whole zone has errors ten times the profile's
+        median, and a global rule dropped exactly the zone (R_s 58.1 +- 1.7 mm for a true 60).
     r_range_mm : (float, float)
         Rings used (mm). The default leaves out r < 5 mm, where omega0 is measured on its own
         and ring estimates are noisiest.
@@ -167,10 +169,8 @@ def shear_rate_zone(
     if omega_norm_err is not None:
         err_all = np.asarray(omega_norm_err, float)
         good = np.isfinite(err_all)
-        positive = use & good & (err_all > 0)
         use &= good
-        if np.any(positive):  # a model's error is exactly 0 where all bands agree: keep those
-            use &= err_all <= 10.0 * np.median(err_all[positive])
+        use &= ~_error_outliers(rr, err_all, use)
     r, w = _clean(r_mm, omega_norm, use)
     zone = _shear_rate_zone(r, w, **kw)
     if omega_norm_err is None or n_resample < 2 or not math.isfinite(zone.R_s_mm):
@@ -193,6 +193,25 @@ def shear_rate_zone(
     if rs_err > 0.5 * zone.delta_mm or d_err > 0.25 * zone.delta_mm:
         return ShearRateZone(math.nan, math.nan, zone.window_mm, rs_err, d_err)
     return ShearRateZone(zone.R_s_mm, zone.delta_mm, zone.window_mm, rs_err, d_err)
+
+
+def _error_outliers(r_mm: np.ndarray, err: np.ndarray, use: np.ndarray) -> np.ndarray:
+    """Rings whose error exceeds 10x the median of the (up to) 10 nearest used rings' errors.
+
+    Errors of exactly 0 (a model where every band agrees) are never outliers and do not count
+    as neighbours.
+    """
+    idx = np.nonzero(use & (err > 0))[0]
+    out = np.zeros(err.shape, bool)
+    if idx.size < 3:
+        return out
+    order = idx[np.argsort(r_mm[idx])]
+    e = err[order]
+    for j, i in enumerate(order):
+        lo, hi = max(0, j - 5), min(e.size, j + 6)
+        neigh = np.delete(e[lo:hi], j - lo)
+        out[i] = e[j] > 10.0 * np.median(neigh)
+    return out
 
 
 def _clean_like(
