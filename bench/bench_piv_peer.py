@@ -22,11 +22,16 @@ speed/accuracy chart per case goes to ``bench/results/tradeoff_piv_peer_<case>.p
 
 Coordinates: OpenPIV puts a window's centre at ``first pixel + window/2`` (pixel-edge
 convention; :func:`openpiv.pyprocess.get_rect_coordinates` with ``center_on_field=False``, which
-is how its windows are cut), ours (and the synthesizer's) at pixel centres, so the centre is
-``x - 0.5``. Its raw ``v`` is along the image rows (downwards); ``windef.simple_multipass``
-returns the "physical" frame (``tools.transform_coordinates``: rows of y reversed, ``v``
-negated), which that same function, being an involution, undoes. :func:`omega_from_vectors`
-is checked on rigid rotation in ``tests/test_bench_peer.py``.
+is how its windows are cut), ours (and the synthesizer's) at pixel centres, so a single-pass
+vector sits at ``x - 0.5``. Window deformation (``windef``) interpolates its predictor treating
+those same ``x`` as pixel-centre positions, and adds it, sampled at ``x``, to a residual measured
+over the window centred at ``x - 0.5``: to first order its vectors sit at ``x`` (measured on a
+rigid rotation, the zero-velocity point of an affine fit lies within 0.3 px of the axis with these
+positions, for every setting below). OpenPIV's raw ``v`` is along the image rows (downwards);
+``windef.simple_multipass`` returns the "physical" frame (``tools.transform_coordinates``: rows of
+y reversed, ``v`` negated), which that same function, an involution, undoes.
+:func:`omega_from_vectors` and :func:`openpiv_field` are checked on rigid rotation in
+``tests/test_bench_peer.py``.
 """
 
 from __future__ import annotations
@@ -102,6 +107,7 @@ def openpiv_field(
                 a, b, window_size=ws, overlap=ov, search_area_size=ws, sig2noise_method=None
             )
             x, y = pyprocess.get_rect_coordinates(a.shape, ws, ov, center_on_field=False)
+            x, y = x - 0.5, y - 0.5  # window centre in pixel-centre coordinates
         else:
             s = windef.PIVSettings(
                 windowsizes=setting.windows,
@@ -110,7 +116,8 @@ def openpiv_field(
             )
             x, y, u, v, _ = windef.simple_multipass(a, b, s)
             x, y, u, v = tools.transform_coordinates(x, y, u, v)  # back to image axes
-    return x - 0.5, y - 0.5, np.asarray(u, float), np.asarray(v, float)
+            # vectors sit at x, y themselves (module docstring)
+    return x, y, np.asarray(u, float), np.asarray(v, float)
 
 
 def omega_from_vectors(
