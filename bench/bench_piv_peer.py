@@ -7,8 +7,8 @@ synthetic frame folder from :mod:`shearzone.data_synthetic` (rough bottom, smoot
   timed as the median of repeats;
 - OpenPIV: single-pass FFT window correlation (``openpiv.pyprocess.extended_search_area_piv``)
   and multi-pass window deformation (``openpiv.windef.simple_multipass``), at settings from fast
-  to best, on a few frame pairs at one lag (chosen so the true motion at R_s is about
-  ``TARGET_PX_AT_RS`` px, inside the 1-10 px of ``spec/piv.md``). Each vector's tangential
+  to best, on a few frame pairs at each lag (chosen so the true motion at R_s is about
+  each of ``TARGET_PX_AT_RS`` px, inside the 1-10 px of ``spec/piv.md``). Each vector's tangential
   component about the axis over r gives omega; vectors are binned in the rings (``r_bounds``) of
   our ``piv.nc`` and averaged over all pairs; omega0 is the least-squares rigid rotation of the
   vectors within 5 mm (``sum(r x d) / sum(r^2)``; a plain mean of omega over those vectors
@@ -27,9 +27,9 @@ vector sits at ``x - 0.5``. Window deformation (``windef``) interpolates its pre
 those same ``x`` as pixel-centre positions, and adds it, sampled at ``x``, to a residual measured
 over the window centred at ``x - 0.5``: to first order its vectors sit at ``x`` (measured on a
 rigid rotation, the zero-velocity point of an affine fit lies within 0.3 px of the axis with these
-positions, for every setting below). OpenPIV's raw ``v`` is along the image rows (downwards);
-``windef.simple_multipass`` returns the "physical" frame (``tools.transform_coordinates``: rows of
-y reversed, ``v`` negated), which that same function, an involution, undoes.
+positions, for every setting below). OpenPIV's raw ``v`` is along the image rows (downwards),
+and is kept so (``windef.simple_multipass`` would turn it to the "physical" frame with
+``tools.transform_coordinates``: rows of y reversed, ``v`` negated).
 :func:`omega_from_vectors` and :func:`openpiv_field` are checked on rigid rotation in
 ``tests/test_bench_peer.py``.
 """
@@ -62,7 +62,7 @@ from shearzone.piv import FrameSequence, run_piv
 
 ROUGH = ErfProfile(R_s_mm=60.0, delta_mm=8.0)
 SMOOTH = ErfProfile(R_s_mm=60.0, delta_mm=8.0, amplitude=0.03)
-TARGET_PX_AT_RS = 3.0  # true displacement at R_s of an OpenPIV pair (px)
+TARGET_PX_AT_RS = (3.0, 8.0)  # true displacements at R_s of OpenPIV's pairs (px), 1-10 as piv.md
 OMEGA0_RADIUS_MM = 5.0
 
 
@@ -98,7 +98,7 @@ def openpiv_field(
         Displacement from a to b (px) along x (columns) and y (rows, downwards); NaN where
         OpenPIV found no peak.
     """
-    from openpiv import pyprocess, tools, windef
+    from openpiv import filters, pyprocess, validation, windef
 
     with contextlib.redirect_stdout(io.StringIO()):  # OpenPIV prints per call
         if len(setting.windows) == 1:
@@ -107,17 +107,24 @@ def openpiv_field(
                 a, b, window_size=ws, overlap=ov, search_area_size=ws, sig2noise_method=None
             )
             x, y = pyprocess.get_rect_coordinates(a.shape, ws, ov, center_on_field=False)
-            x, y = x - 0.5, y - 0.5  # window centre in pixel-centre coordinates
-        else:
-            s = windef.PIVSettings(
-                windowsizes=setting.windows,
-                overlap=setting.overlaps,
-                num_iterations=len(setting.windows),  # not derived from windowsizes
-            )
-            x, y, u, v, _ = windef.simple_multipass(a, b, s)
-            x, y, u, v = tools.transform_coordinates(x, y, u, v)  # back to image axes
-            # vectors sit at x, y themselves (module docstring)
-    return x, y, np.asarray(u, float), np.asarray(v, float)
+            return x - 0.5, y - 0.5, u, v  # window centre in pixel-centre coordinates
+        s = windef.PIVSettings(
+            windowsizes=setting.windows,
+            overlap=setting.overlaps,
+            num_iterations=len(setting.windows),  # not derived from windowsizes
+        )
+        # The passes of windef.simple_multipass, called one by one so that the NaNs its outlier
+        # replacement can leave (clusters in the dark, textureless corners) are masked between
+        # passes: unmasked, one NaN spreads through the spline of the deformation field to every
+        # window ("Something happened in the validation"; 1 of 4 rough pairs at 1000 px).
+        x, y, u, v, s2n = windef.first_pass(a, b, s)
+        flags = validation.typical_validation(np.ma.array(u), np.ma.array(v), s2n, s)
+        u, v = filters.replace_outliers(np.ma.array(u), np.ma.array(v), flags)
+        for i in range(1, s.num_iterations):
+            u, v = np.ma.fix_invalid(u), np.ma.fix_invalid(v)
+            x, y, u, v, _, _ = windef.multipass_img_deform(a, b, i, x, y, u, v, s)
+    # image axes (no tools.transform_coordinates); vectors sit at x, y themselves (docstring)
+    return x, y, np.ma.filled(u, np.nan), np.ma.filled(v, np.nan)
 
 
 def omega_from_vectors(
@@ -212,13 +219,13 @@ def footage(folder: Path) -> Footage:
     )
 
 
-def choose_lag(truth: xr.Dataset, n_frames: int, n_pairs: int) -> int:
-    """Lag (frames) giving about TARGET_PX_AT_RS px of true motion at R_s, leaving `n_pairs`."""
+def choose_lag(truth: xr.Dataset, n_frames: int, n_pairs: int, target_px: float) -> int:
+    """Lag (frames) giving about `target_px` of true motion at R_s (at most 2/3 of the frames)."""
     r_s = float(truth.R_s_mm)
     w_rs = float(truth.omega_norm.interp(r=r_s))
     px_per_frame = abs(float(truth.attrs["omega_drive"])) * w_rs * r_s / float(truth.mm_per_px)
     px_per_frame /= float(truth.attrs["fps"])
-    lag = max(1, round(TARGET_PX_AT_RS / px_per_frame))
+    lag = max(1, round(target_px / px_per_frame))
     return int(min(lag, n_frames - n_pairs, (2 * (n_frames - 1)) // 3))
 
 
@@ -247,7 +254,9 @@ def openpiv_profile(
     return {"seconds": seconds, "omega_norm": omega, "omega0_norm": float(np.nanmean(cross_fit))}
 
 
-def _row(case, method, seconds, rate, omega, valid, truth_rings, r, omega0, t0) -> dict[str, Any]:
+def _row(
+    case, method, seconds, processed, unit, omega, valid, truth_rings, r, omega0, t0
+) -> dict[str, Any]:
     sel = (r >= 5) & (r <= 95)
     ok = valid & np.isfinite(omega)
     err = omega - truth_rings
@@ -255,7 +264,8 @@ def _row(case, method, seconds, rate, omega, valid, truth_rings, r, omega0, t0) 
         "case": case,
         "method": method,
         "seconds": seconds,
-        "rate": rate,
+        "processed": f"{processed} {unit}",
+        "per_second": processed / seconds,
         "rms_error": float(np.sqrt(np.mean(err[sel & ok] ** 2))) if (sel & ok).any() else np.nan,
         "valid_fraction": float(ok[sel].mean()),
         "omega0_rel_error": (omega0 - t0) / t0,
@@ -263,7 +273,13 @@ def _row(case, method, seconds, rate, omega, valid, truth_rings, r, omega0, t0) 
 
 
 def run_case(
-    case: str, folder: Path, n_frames: int, *, n_pairs: int, repeats: int
+    case: str,
+    folder: Path,
+    n_frames: int,
+    *,
+    n_pairs: int,
+    repeats: int,
+    targets_px: Sequence[float] = TARGET_PX_AT_RS,
 ) -> list[dict[str, Any]]:
     truth = xr.open_dataset(folder / "truth.nc")
     t0 = float(truth.omega0_norm)
@@ -286,7 +302,8 @@ def run_case(
                 case,
                 label,
                 sec,
-                f"{n_frames / sec:.1f} frames/s",
+                n_frames,
+                "frames",
                 ds.omega_norm.values,
                 ds.valid.values == 1,
                 _ring_truth(ds, truth),
@@ -298,31 +315,33 @@ def run_case(
         print(rows[-1], file=sys.stderr, flush=True)
     assert ours_ds is not None
     r_bounds = ours_ds.r_bounds.values
-    lag = choose_lag(truth, n_frames, n_pairs)
-    starts = np.unique(np.linspace(0, n_frames - 1 - lag, n_pairs).round().astype(int))
-    pairs = [(int(s), int(s) + lag) for s in starts]
     f = footage(folder)
     frames = FrameSequence(folder)
     openpiv_field(frames[0], frames[1], SETTINGS[-1])  # warm-up, as for ours
     truth_rings = _ring_truth(ours_ds, truth)
-    for setting in SETTINGS:
-        res = openpiv_profile(f, setting, pairs, r_bounds)
-        omega = res["omega_norm"]
-        rows.append(
-            _row(
-                case,
-                f"{setting.name} (lag {lag}, {len(pairs)} pairs)",
-                res["seconds"],
-                f"{len(pairs) / res['seconds']:.2f} pairs/s",
-                omega,
-                np.isfinite(omega),
-                truth_rings,
-                ours_ds.r.values,
-                res["omega0_norm"],
-                t0,
+    lags = sorted({choose_lag(truth, n_frames, n_pairs, t) for t in targets_px})
+    for lag in lags:
+        starts = np.unique(np.linspace(0, n_frames - 1 - lag, n_pairs).round().astype(int))
+        pairs = [(int(s), int(s) + lag) for s in starts]
+        for setting in SETTINGS:
+            res = openpiv_profile(f, setting, pairs, r_bounds)
+            omega = res["omega_norm"]
+            rows.append(
+                _row(
+                    case,
+                    f"{setting.name} lag {lag}",
+                    res["seconds"],
+                    len(pairs),
+                    "pairs",
+                    omega,
+                    np.isfinite(omega),
+                    truth_rings,
+                    ours_ds.r.values,
+                    res["omega0_norm"],
+                    t0,
+                )
             )
-        )
-        print(rows[-1], file=sys.stderr, flush=True)
+            print(rows[-1], file=sys.stderr, flush=True)
     return rows
 
 
@@ -350,7 +369,12 @@ def main(quick: bool) -> str:
                 progress=False,
             )
             case_rows = run_case(
-                case, folder, n, n_pairs=2 if quick else 4, repeats=2 if quick else 3
+                case,
+                folder,
+                n,
+                n_pairs=2 if quick else 4,
+                repeats=2 if quick else 3,
+                targets_px=TARGET_PX_AT_RS[:1] if quick else TARGET_PX_AT_RS,
             )
             fig = plot_speed_accuracy(
                 case_rows,
