@@ -6,19 +6,23 @@ synthetic frame folder from :mod:`shearzone.data_synthetic` (rough bottom, smoot
 - ours: :func:`~shearzone.piv.run_piv` with its defaults (and one knob, ``ring_width_mm``),
   timed as the median of repeats;
 - OpenPIV: single-pass FFT window correlation (``openpiv.pyprocess.extended_search_area_piv``)
-  and multi-pass window deformation (``openpiv.windef.simple_multipass``), at settings from fast
-  to best, on a few frame pairs at each lag (chosen so the true motion at R_s is about
-  each of ``TARGET_PX_AT_RS`` px, inside the 1-10 px of ``spec/piv.md``). Each vector's tangential
-  component about the axis over r gives omega; vectors are binned in the rings (``r_bounds``) of
-  our ``piv.nc`` and averaged over all pairs; omega0 is the least-squares rigid rotation of the
-  vectors within 5 mm (``sum(r x d) / sum(r^2)``; a plain mean of omega over those vectors
-  divides by the tiny r of the vectors next to the axis and is dominated by them).
+  and multi-pass window deformation (the passes of ``openpiv.windef.simple_multipass``), at
+  settings from fast to best, on a few frame pairs at each lag (chosen so the true motion at R_s
+  is about each of ``TARGET_PX_AT_RS`` px, inside the 1-10 px of ``spec/piv.md``), timed as the
+  median time of a pair. Each vector's tangential component about the axis over r gives omega;
+  vectors are binned in the rings (``r_bounds``) of our ``piv.nc`` and averaged over all pairs;
+  omega0 is the least-squares rigid rotation of the vectors within 5 mm
+  (``sum(r x d) / sum(r^2)``); the plain mean of omega over those vectors, which divides by the
+  small r of the vectors next to the axis, is reported beside it (``omega0_mean_rel_error``).
 
 Accuracy for both, from ``truth.nc``: RMS of omega/Omega minus the ring-averaged truth over
 rings with centres in 5..95 mm that are valid (ours: ``valid == 1``; OpenPIV: at least one
-finite vector in the ring), the fraction of those rings that are valid, and the relative error of
-omega0. Rows carry ``method, seconds, rms_error, valid_fraction, omega0_rel_error, case``; one
-speed/accuracy chart per case goes to ``bench/results/tradeoff_piv_peer_<case>.png``.
+finite vector in the ring), also over the profile's amplitude A (``rms_over_A``: the smooth
+bottom turns at only 0.03 Omega), the fraction of those rings that are valid, and the relative
+error of omega0. Rows carry ``method, seconds, rms_error, valid_fraction, omega0_rel_error, case``
+and a few more; one speed/accuracy chart per case goes to
+``bench/results/tradeoff_piv_peer_<case>.png``. Both run on this machine's cores as they come
+(ours reads frames in a thread; OpenPIV is one process).
 
 Coordinates: OpenPIV puts a window's centre at ``first pixel + window/2`` (pixel-edge
 convention; :func:`openpiv.pyprocess.get_rect_coordinates` with ``center_on_field=False``, which
@@ -232,12 +236,19 @@ def choose_lag(truth: xr.Dataset, n_frames: int, n_pairs: int, target_px: float)
 def openpiv_profile(
     f: Footage, setting: PeerSetting, pairs: Sequence[tuple[int, int]], r_bounds: np.ndarray
 ) -> dict[str, Any]:
-    """Ring omega/Omega and omega0/Omega of OpenPIV over `pairs`, and the wall time."""
-    t0 = time.perf_counter()
+    """Ring omega/Omega and omega0/Omega of OpenPIV over `pairs`, and its time.
+
+    ``seconds`` is the number of pairs times the median time of one pair (reading its two
+    frames included): a median over the pairs stands in for repeats, which the slow settings
+    cannot afford. ``omega0_mean_norm`` is the plain mean of omega over the vectors within 5 mm,
+    for comparison with the rigid fit ``omega0_norm``.
+    """
     frames = FrameSequence(f.folder)
-    rs, ws, cross_fit = [], [], []
+    rs, ws, fit, plain, times = [], [], [], [], []
     for i, j in pairs:
+        t0 = time.perf_counter()
         x, y, u, v = openpiv_field(frames[i], frames[j], setting)
+        times.append(time.perf_counter() - t0)
         kw = dict(
             center_px=f.center_px,
             mm_per_px=f.mm_per_px,
@@ -248,27 +259,48 @@ def openpiv_profile(
         r, w = omega_from_vectors(x, y, u, v, **kw)
         rs.append(r)
         ws.append(w)
-        cross_fit.append(rigid_fit_omega(x, y, u, v, **kw))
+        fit.append(rigid_fit_omega(x, y, u, v, **kw))
+        inner = (r < OMEGA0_RADIUS_MM) & np.isfinite(w)
+        plain.append(float(w[inner].mean()) if inner.any() else np.nan)
     omega, _count = ring_average(np.concatenate(rs), np.concatenate(ws), r_bounds)
-    seconds = time.perf_counter() - t0
-    return {"seconds": seconds, "omega_norm": omega, "omega0_norm": float(np.nanmean(cross_fit))}
+    return {
+        "seconds": len(pairs) * statistics.median(times),
+        "omega_norm": omega,
+        "omega0_norm": float(np.mean(fit)),
+        "omega0_mean_norm": float(np.mean(plain)),
+    }
 
 
 def _row(
-    case, method, seconds, processed, unit, omega, valid, truth_rings, r, omega0, t0
+    case,
+    method,
+    seconds,
+    processed,
+    unit,
+    omega,
+    valid,
+    truth_rings,
+    r,
+    omega0,
+    t0,
+    amplitude,
+    omega0_mean=np.nan,
 ) -> dict[str, Any]:
     sel = (r >= 5) & (r <= 95)
     ok = valid & np.isfinite(omega)
     err = omega - truth_rings
+    rms = float(np.sqrt(np.mean(err[sel & ok] ** 2))) if (sel & ok).any() else np.nan
     return {
         "case": case,
         "method": method,
         "seconds": seconds,
         "processed": f"{processed} {unit}",
         "per_second": processed / seconds,
-        "rms_error": float(np.sqrt(np.mean(err[sel & ok] ** 2))) if (sel & ok).any() else np.nan,
+        "rms_error": rms,
+        "rms_over_A": rms / amplitude,
         "valid_fraction": float(ok[sel].mean()),
         "omega0_rel_error": (omega0 - t0) / t0,
+        "omega0_mean_rel_error": (omega0_mean - t0) / t0,
     }
 
 
@@ -283,6 +315,7 @@ def run_case(
 ) -> list[dict[str, Any]]:
     truth = xr.open_dataset(folder / "truth.nc")
     t0 = float(truth.omega0_norm)
+    amplitude = float(truth.attrs["profile_amplitude"])
     rows = []
     ours_ds = None
     run_piv(folder, progress=False)  # warm-up: numba compilation is not what is timed
@@ -310,6 +343,7 @@ def run_case(
                 ds.r.values,
                 float(ds.omega0_norm),
                 t0,
+                amplitude,
             )
         )
         print(rows[-1], file=sys.stderr, flush=True)
@@ -339,6 +373,8 @@ def run_case(
                     ours_ds.r.values,
                     res["omega0_norm"],
                     t0,
+                    amplitude,
+                    res["omega0_mean_norm"],
                 )
             )
             print(rows[-1], file=sys.stderr, flush=True)
