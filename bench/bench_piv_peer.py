@@ -390,6 +390,10 @@ def _cases(quick: bool) -> list[tuple[str, ErfProfile, int]]:
 
 def main(quick: bool) -> str:
     """Run ours and OpenPIV on each case; save rows and one chart per case; return the table."""
+    try:
+        import openpiv  # noqa: F401
+    except ImportError:
+        return "skipped: OpenPIV is not installed (pip install -e '.[peers]')"
     size = (500, 500) if quick else (1000, 1000)
     rows: list[dict[str, Any]] = []
     RESULTS.mkdir(exist_ok=True)
