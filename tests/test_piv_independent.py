@@ -143,3 +143,36 @@ def test_dark_wall_auto_calibration(tmp_path):
     cx, cy = truth.center_px
     assert np.hypot(cal.center_px[0] - cx, cal.center_px[1] - cy) < 0.5
     assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
+
+
+def test_short_video_is_measured_and_tiny_rings_are_not(rough):
+    # ten frames of a rough bottom fill fewer blocks; they must be measured, not refused, and
+    # the error (fewer degrees of freedom) must still cover the error
+    folder, truth = rough
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = run_piv(
+            folder,
+            progress=False,
+            frame_stop=10,
+            center_px=truth.center_px,
+            mm_per_px=truth.mm_per_px,
+        )
+    _r, sel, valid, err = _errors(ds, truth)
+    assert valid[sel].mean() >= 0.9
+    z = err * abs(ds.attrs["omega_drive"]) / ds.omega_err.values
+    assert float(np.sqrt(np.nanmean(z[sel & valid] ** 2))) < 3
+    # the innermost ring (r = 0.5 mm, 1.25 px here) holds one angular mode in the band: its
+    # peak says nothing, so it must not be valid
+    assert ds.valid.values[0] == 0
+
+
+def test_texture_free_surface_is_not_measured(tmp_path):
+    # a uniform grey surface shows only the camera's fixed pixel pattern (1 % PRNU) and noise:
+    # their zero-shift peak must not be reported as omega = 0
+    case = F.Case(**SMALL, grains="flat", wall="bright", n_frames=6, seed=16)
+    truth = F.render_case(case, tmp_path)
+    ds = _run(tmp_path, truth, given=True)
+    _r, sel, valid, _err = _errors(ds, truth)
+    assert valid[sel].mean() < 0.1
+    assert not np.isfinite(float(ds.omega0))

@@ -52,9 +52,12 @@ class PivParams:
         Pairs of lag L start every ``max(1, round(L * pair_step_fraction))`` frames; long lags need
         fewer pairs (they overlap heavily in time) and this bounds memory and work.
     n_blocks : int
-        Number of consecutive blocks of pairs whose scatter gives ``omega_err``.
+        Number of consecutive blocks of pairs whose scatter gives ``omega_err``. A short video
+        that cannot fill them uses fewer (down to 2, one pair each); the block error then has
+        fewer degrees of freedom and is widened by the ratio of Student's t factors.
     min_pairs_per_block : int
-        A lag is used only when every block holds at least this many pairs.
+        A lag is used only when every block holds at least this many pairs (relaxed to 1 for
+        a short video).
     min_peak_strength : float
         Smallest normalized correlation peak (0..1) accepted.
     max_peak_ratio : float
@@ -65,6 +68,15 @@ class PivParams:
     min_texture_fraction : float
         A ring whose texture (standard deviation of the intensity in the band used) is below
         this fraction of the median ring's is not measured (flat, blank or saturated).
+    min_contrast : float
+        Absolute floor of the texture: a ring whose band-passed RMS intensity is below this
+        fraction of its mean intensity is not measured. Grains give 0.1-0.5; a texture-free
+        surface shows only the camera's fixed pixel pattern (PRNU, ~0.01) and noise, whose
+        zero-shift peak would otherwise read as omega = 0.
+    min_band_modes : int
+        Fewest angular wavenumbers a ring must hold in the band used: a ring a few pixels
+        round (k_max = 2 pi r / min_wavelength_px) has one or two modes, whose peak is
+        ambiguous and biased.
     texture_error : float
         Systematic error of a ring from the texture of its grains, as a fraction of omega times
         d / r (d the grain diameter): the grains a ring cuts at its edges are seen in part, and
@@ -99,6 +111,8 @@ class PivParams:
     max_peak_ratio: float = 0.8
     max_shift_fraction: float = 0.25
     min_texture_fraction: float = 0.03
+    min_contrast: float = 0.03
+    min_band_modes: int = 4
     texture_error: float = 3.5e-3
     omega0_radius_mm: float = 5.0
     omega0_taper_mm: float = 2.0
@@ -153,6 +167,11 @@ class PivParams:
         _check(0 < self.max_peak_ratio <= 1, "max_peak_ratio must be in (0, 1]")
         _check(0 < self.max_shift_fraction <= 0.5, "max_shift_fraction must be in (0, 0.5]")
         _check(0 <= self.min_texture_fraction < 1, "min_texture_fraction must be in [0, 1)")
+        _check(0 <= self.min_contrast < 1, "min_contrast must be in [0, 1)")
+        _check(
+            isinstance(self.min_band_modes, int) and self.min_band_modes >= 1,
+            f"min_band_modes must be an integer >= 1, got {self.min_band_modes!r}",
+        )
         _check(self.texture_error >= 0, "texture_error must be >= 0")
         _check(
             isinstance(self.omega0_taper_mm, int | float)

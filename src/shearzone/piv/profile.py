@@ -46,6 +46,7 @@ from typing import Any
 import cv2
 import numba
 import numpy as np
+import scipy.stats
 import xarray as xr
 
 from shearzone import __version__
@@ -65,6 +66,7 @@ __all__ = [
     "RingAccumulator",
     "accumulate_rings",
     "analyse",
+    "block_plan",
     "grain_sampling_error",
     "measure_profile",
     "nonrigid_correction",
@@ -81,6 +83,36 @@ def ring_edges(r_max_mm: float, ring_width_mm: float) -> np.ndarray:
     if n < 1:
         raise InputError(f"r_max_mm ({r_max_mm}) is smaller than one ring ({ring_width_mm} mm)")
     return np.arange(n + 1) * ring_width_mm
+
+
+def block_plan(n_frames: int, p: PivParams) -> tuple[int, list[tuple[int, int, int]]]:
+    """Number of blocks and lag schedule: ``p.n_blocks`` when the video fills them, else fewer.
+
+    A short video (fewer than ``n_blocks * min_pairs_per_block + 1`` frames) first relaxes the
+    pairs per block to one, then lowers the number of blocks (down to 2) until lag 1 fits.
+    """
+    for mpb in dict.fromkeys((p.min_pairs_per_block, 1)):
+        for nb in range(p.n_blocks, 1, -1):
+            sched = lag_schedule(
+                n_frames,
+                max_lag=p.max_lag_frames,
+                pair_step_fraction=p.pair_step_fraction,
+                n_blocks=nb,
+                min_pairs_per_block=mpb,
+            )
+            if sched and (nb == p.n_blocks or mpb == 1):
+                return nb, sched
+    return p.n_blocks, []
+
+
+def _dof_factor(n_used: int, n_nominal: int) -> float:
+    """Ratio of Student's t one-sigma factors for n_used blocks against the nominal number."""
+    if n_used >= n_nominal:
+        return 1.0
+    q = scipy.stats.norm.cdf(1.0)
+    return float(
+        scipy.stats.t.ppf(q, max(n_used - 1, 1)) / scipy.stats.t.ppf(q, max(n_nominal - 1, 1))
+    )
 
 
 @dataclass
@@ -135,20 +167,12 @@ def accumulate_rings(
     RingAccumulator
     """
     p = params or PivParams()
-    sched = lag_schedule(
-        n_frames,
-        max_lag=p.max_lag_frames,
-        pair_step_fraction=p.pair_step_fraction,
-        n_blocks=p.n_blocks,
-        min_pairs_per_block=p.min_pairs_per_block,
-    )
+    nb, sched = block_plan(n_frames, p)
     if not sched:
         raise FrameError(
-            f"{n_frames} frame(s) are too few: at least "
-            f"{p.n_blocks * p.min_pairs_per_block + 1} are needed for {p.n_blocks} blocks of "
-            f"{p.min_pairs_per_block} pair(s) at lag 1"
+            f"{n_frames} frame(s) are too few: at least 3 (two pairs at lag 1, one for each of "
+            "two blocks whose scatter gives the error) are needed"
         )
-    nb = p.n_blocks
     nrs = int(grid.ring_offset[-1])
     cross = np.zeros((len(sched), nb, nrs), dtype=np.complex128)
     n_pairs = np.zeros((len(sched), nb), dtype=np.int64)
@@ -252,7 +276,11 @@ def _estimate(
         if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1):
             shifts.append(phi)
     nbk = len(shifts)
-    err = float(np.std(shifts, ddof=1) / math.sqrt(nbk)) if nbk >= 2 else np.nan
+    err = (
+        float(np.std(shifts, ddof=1) / math.sqrt(nbk) * _dof_factor(nbk, p.n_blocks))
+        if nbk >= 2
+        else np.nan
+    )
     ok = (
         not pk.at_edge
         and pk.strength >= p.min_peak_strength
@@ -325,20 +353,33 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
     rc = g.centers_mm
     weights = []
     texture = np.zeros(n)  # band variance of the texture per sample (counts^2)
+    contrast = np.zeros(n)  # band-passed RMS over the mean intensity of the ring
     for i in range(n):
         o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
         w = _band_weights(o1 - o0, rc[i], g.mm_per_px, p)
         weights.append(w)
-        texture[i] = 2 * float(np.dot(w, acc.power[o0:o1])) / (g.n_rows[i] * g.n_theta[i] ** 2)
+        norm = g.n_rows[i] * g.n_theta[i] ** 2
+        texture[i] = 2 * float(np.dot(w, acc.power[o0:o1])) / norm
+        mean_sq = float(acc.power[o0]) / norm  # k = 0: the squared mean (plus its variance)
+        contrast[i] = math.sqrt(texture[i] / mean_sq) if mean_sq > 0 else 0.0
     tex_ref = float(np.median(texture[g.inside])) if g.inside.any() else 0.0
     out["texture"] = texture
+    out["contrast"] = contrast
+    measurable = np.zeros(n, dtype=bool)
+    for i in range(n):
+        w = weights[i]
+        measurable[i] = bool(
+            g.inside[i]
+            and w.sum() >= p.min_band_modes  # enough angular modes for an unambiguous peak
+            and texture[i] >= (p.min_texture_fraction**2) * tex_ref  # not flat or saturated
+            and contrast[i] >= p.min_contrast  # grains, not the camera's fixed pattern
+        )
+    out["measurable"] = measurable
     for i in range(n):
         o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
         w = weights[i]
-        if not g.inside[i] or w.sum() == 0:
+        if not measurable[i]:
             continue
-        if texture[i] < (p.min_texture_fraction**2) * tex_ref:
-            continue  # no texture: a flat, saturated or blank ring
         pw = float(np.dot(w, acc.power[o0:o1]))
         ests = [
             _estimate(acc.cross[li, :, o0:o1], acc.n_pairs[li], w, pw, p)
@@ -374,7 +415,13 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
         k = np.arange(o1 - o0, dtype=float)
         kappa[i] = taper[i] * float(np.dot(weights[i] * k * k, acc.power[o0:o1]))
     out["omega0_kappa"] = kappa
-    if disk and all(g.inside[i] for i in disk):
+    # the disk's contrast, over its pixels: a texture-free centre gives no omega0
+    npix = np.array([g.n_rows[i] * g.n_theta[i] for i in range(n)], dtype=float)
+    tex_disk = sum(taper[i] * npix[i] * texture[i] for i in disk)
+    msq_disk = sum(taper[i] * npix[i] * texture[i] / max(contrast[i], 1e-12) ** 2 for i in disk)
+    disk_contrast = math.sqrt(tex_disk / msq_disk) if msq_disk > 0 else 0.0
+    out["omega0_contrast"] = disk_contrast
+    if disk and all(g.inside[i] for i in disk) and disk_contrast >= p.min_contrast:
         nk0 = max(int(g.n_k[i]) for i in disk)
         w0 = np.zeros(nk0)
         w0[1:] = 1.0
