@@ -127,11 +127,6 @@ def test_no_wall_and_no_centre_is_refused(tmp_path):
         _run(tmp_path, truth, given=False)
 
 
-@pytest.mark.xfail(
-    reason="known weakness (bench_piv_independent): calibration._outer_disk assumes a bright "
-    "cell on a dark surround; a dark wall ring on a mid-grey table is not found",
-    strict=True,
-)
 def test_dark_wall_auto_calibration(tmp_path):
     # R is where the grains end (interface.md) whatever the wall looks like
     case = F.Case(**SMALL, wall="dark", n_frames=4, seed=8)
@@ -176,3 +171,28 @@ def test_texture_free_surface_is_not_measured(tmp_path):
     _r, sel, valid, _err = _errors(ds, truth)
     assert valid[sel].mean() < 0.1
     assert not np.isfinite(float(ds.omega0))
+
+
+def _calibrate_case(tmp_path, **kw):
+    case = F.Case(**{**SMALL, **kw})
+    truth = F.render_case(case, tmp_path)
+    from shearzone.piv import FrameSequence, calibrate
+
+    frames = FrameSequence(tmp_path)
+    stack = np.array([frames[i] for i in range(len(frames))], dtype=np.float32)
+    return truth, calibrate(stack, cell_radius_mm=100.0)
+
+
+def test_wall_as_bright_as_grains_near_frame_edge(tmp_path):
+    # the rim of a grain-coloured wall ends 15 px from the frame edge: the coarse circle
+    # comes from where the grain texture ends, not from a bright cell on a dark surround
+    truth, cal = _calibrate_case(tmp_path, wall="similar", n_frames=4, seed=4)
+    cx, cy = truth.center_px
+    assert np.hypot(cal.center_px[0] - cx, cal.center_px[1] - cy) < 0.5
+    assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
+
+
+def test_texture_free_surface_refuses_calibration(tmp_path):
+    # no grain texture: no edge of it to find; asking for the calibration beats guessing
+    with pytest.raises(CalibrationError, match="center-px"):
+        _calibrate_case(tmp_path, grains="flat", wall="bright", n_frames=3, seed=16)

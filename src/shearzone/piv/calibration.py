@@ -15,6 +15,7 @@ A rim cut by the frame edge (non-square frames, an off-centre camera) leaves tho
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -131,42 +132,8 @@ def _sample_rays(img, cx, cy, rho, theta):
     return prof, ok
 
 
-def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, float, float, int]:
-    """Find the inner edge of the cell wall in a grey image.
-
-    Parameters
-    ----------
-    image : ndarray, shape (rows, columns)
-        Grey frame, or the mean of a few frames.
-    n_rays : int
-        Rays for the fine edge search.
-
-    Returns
-    -------
-    cx, cy, r, rms, n : float, float, float, float, int
-        Centre (px, pixel-centre coordinates), radius of the wall's inner edge (px), RMS fit
-        residual (px), and the number of edge points used.
-
-    Raises
-    ------
-    CalibrationError
-        No wall could be found; the message asks for ``--center-px`` and ``--mm-per-px``.
-
-    Notes
-    -----
-    1. The bright cell (grains and rim) against the dark surround: Otsu threshold of the smoothed
-       image, outline away from the frame border, circle fit: centre c0 and outer radius R_out.
-    2. The rim is the band inside R_out without the dark gaps between grains: the share of
-       samples darker than half of each ray's bright level, as a function of radius, rises from
-       the rim's to the grains' at the inner edge R_c (coarse, to the sample spacing).
-    3. On each ray the edge is where the profile, walking inwards from the rim, first falls half
-       way from that ray's rim level to the darkest value just inside (the gaps between the
-       grains and the wall), with linear sub-pixel interpolation; a geometric circle fit with
-       3-MAD rejection gives the centre and R. Per-ray levels make the half-way point the
-       middle of the blurred step whatever the lamp's gradient or vignetting.
-    If no rim is seen (a dark wall), the outer edge of the bright region is taken as R.
-    """
-    img = np.asarray(image, dtype=np.float32)
+def _wall_bright_surround(img: np.ndarray, n_rays: int) -> tuple[float, float, float, float, int]:
+    """The rim-level edge search seeded by the bright cell on a dark surround (see find_wall)."""
     cx0, cy0, r_out = _outer_disk(img)
     theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
     step = 0.25
@@ -197,6 +164,26 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, f
         # no rim: fit the outer edge itself more finely below
         r_c = r_out
     band = max(4.0, 0.35 * rim_w) if rim_w >= 2.0 else max(4.0, 0.02 * r_out)
+    return _wall_levels(img, cx0, cy0, r_c, band, n_rays, rim=rim_w >= 2.0)
+
+
+def _wall_levels(
+    img: np.ndarray,
+    cx0: float,
+    cy0: float,
+    r_c: float,
+    band: float,
+    n_rays: int,
+    *,
+    rim: bool = True,
+) -> tuple[float, float, float, float, int]:
+    """Edge of a wall brighter than the gaps, traced on rays about (cx0, cy0) near r_c.
+
+    With ``rim`` the wall lies in ``(r_c + 0.3 band, r_c + band]``; without, the bright
+    region is inside r_c (no rim seen) and its outer edge is traced.
+    """
+    theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
+    rim_w = 2.0 if rim else 0.0
     fine = 0.1
     rho_f = np.arange(r_c - 2 * band, r_c + band + fine / 2, fine)
     prof_f, ok_f = _sample_rays(img, cx0, cy0, rho_f, theta)
@@ -262,6 +249,343 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, f
     return cx, cy, r, rms, int(keep.sum())
 
 
+def texture_map(frames: np.ndarray) -> np.ndarray:
+    """Local RMS of the high-passed intensity at grain scale, averaged over frames.
+
+    ``sqrt(mean_t G_3 * (f_t - G_1.5 * f_t)^2)`` with G_s a Gaussian of sigma s px: large on
+    the grains (and their gaps) whatever their brightness, small on a uniform wall or table
+    of either polarity. Computed on single frames so that moving grains keep their texture.
+    """
+    acc = None
+    mean = None
+    for f in frames:
+        f = np.asarray(f, dtype=np.float32)
+        hp = f - cv2.GaussianBlur(f, (0, 0), 1.5)
+        e = cv2.GaussianBlur(hp * hp, (0, 0), 3.0)
+        acc = e if acc is None else acc + e
+        mean = f if mean is None else mean + f
+    assert acc is not None and mean is not None
+    loc = cv2.GaussianBlur(mean / len(frames), (0, 0), 3.0)
+    h, w = loc.shape
+    yy, xx = np.mgrid[0:h, 0:w]
+    central = np.hypot(xx - (w - 1) / 2, yy - (h - 1) / 2) < min(h, w) / 6
+    floor = max(0.5 * float(np.median(loc[central])), 1e-6)
+    # relative to the local brightness (a bright wall's own fine texture is small beside the
+    # grains'), but never to less than half the grains' brightness (a dark wall's noise)
+    return np.sqrt(acc / len(frames)) / np.maximum(loc, floor)
+
+
+def _texture_profile(tex: np.ndarray, cx: float, cy: float, r_max: float, step: float = 0.5):
+    """Median over angle of the texture map on circles about (cx, cy): radii and levels."""
+    rho = np.arange(0.3 * r_max, r_max, step)
+    theta = 2 * np.pi * (np.arange(720) + 0.5) / 720
+    prof, ok = _sample_rays(tex, cx, cy, rho, theta)
+    h, w = tex.shape
+    xs = cx + rho[None, :] * np.cos(theta)[:, None]
+    ys = cy + rho[None, :] * np.sin(theta)[:, None]
+    inside = (xs >= 0) & (ys >= 0) & (xs <= w - 1) & (ys <= h - 1)
+    prof = np.where(inside, prof, np.nan)
+    with np.errstate(all="ignore"):
+        import warnings
+
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            med = np.nanmedian(prof, axis=0)
+    del ok
+    return rho, med
+
+
+def texture_edge(tex: np.ndarray, cx: float, cy: float, r_guess: float) -> tuple[float, float]:
+    """Where the grain texture ends about (cx, cy), from the angular median of the texture.
+
+    Walking outwards from ``0.8 r_guess``, the first half-way crossing from the level of the
+    grains (median over ``0.5-0.8 r_guess``) to the lowest level within ``1.25 r_guess`` (the
+    wall; beyond it the wall's own outer edge may be textured again). Returns
+    ``(r_edge, drop)``: the radius (px) and the fall, as a fraction of the grains' level.
+    """
+    rho, med = _texture_profile(tex, cx, cy, 1.25 * r_guess)
+    good = np.isfinite(med)
+    if good.sum() < 20:
+        return float("nan"), 0.0
+    med = np.interp(rho, rho[good], med[good])
+    sm = np.convolve(np.pad(med, 2, mode="edge"), np.ones(5) / 5, mode="same")[2:-2]
+    lvl_in = float(np.median(sm[(rho > 0.5 * r_guess) & (rho < 0.8 * r_guess)]))
+    out = rho >= 0.8 * r_guess
+    lvl_out = float(np.min(sm[out]))
+    drop = (lvl_in - lvl_out) / lvl_in if lvl_in > 0 else 0.0
+    half = 0.5 * (lvl_in + lvl_out)
+    idx = np.nonzero(out)[0]
+    below = idx[sm[idx] < half]
+    if below.size == 0 or below[0] == idx[0]:
+        return float("nan"), float(drop)
+    k = int(below[0])
+    a, b = sm[k - 1], sm[k]
+    r_e = float(rho[k - 1] + (a - half) / (a - b) * (rho[k] - rho[k - 1]))
+    return r_e, float(drop)
+
+
+def _texture_circle(
+    tex: np.ndarray, cx: float, cy: float, r_guess: float, n_rays: int = 360
+) -> tuple[float, float, float, float]:
+    """Circle fitted to the per-ray ends of the grain texture; (cx, cy, r, rms) in px."""
+    r_e, _ = texture_edge(tex, cx, cy, r_guess)
+    if not np.isfinite(r_e):
+        raise CalibrationError(f"no edge of the grain texture found; {_HINT}")
+    theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
+    rho = np.arange(0.6 * r_e, 1.25 * r_e, 0.5)
+    prof, _ = _sample_rays(tex, cx, cy, rho, theta)
+    h, w = tex.shape
+    xs = cx + rho[None, :] * np.cos(theta)[:, None]
+    ys = cy + rho[None, :] * np.sin(theta)[:, None]
+    inside = (xs >= 0) & (ys >= 0) & (xs <= w - 1) & (ys <= h - 1)
+    lvl_in = np.median(prof[:, rho < 0.85 * r_e], axis=1)
+    sel = rho > 0.9 * r_e
+    ex, ey = [], []
+    for j in range(n_rays):
+        row = np.convolve(np.pad(prof[j], 2, mode="edge"), np.ones(5) / 5, mode="same")[2:-2]
+        lo = float(np.min(row[sel & inside[j]])) if (sel & inside[j]).any() else np.nan
+        if not np.isfinite(lo):
+            continue
+        half = 0.5 * (lvl_in[j] + lo)
+        idx = np.nonzero((rho > 0.85 * r_e) & inside[j])[0]
+        below = idx[row[idx] < half]
+        if below.size == 0 or below[0] == idx[0] or not inside[j, below[0]]:
+            continue
+        k = int(below[0])
+        a, b = row[k - 1], row[k]
+        rr = rho[k - 1] + (a - half) / (a - b) * (rho[k] - rho[k - 1])
+        if rr > 1.15 * r_e or rr < 0.9 * r_e:
+            continue
+        ex.append(cx + rr * math.cos(theta[j]))
+        ey.append(cy + rr * math.sin(theta[j]))
+    if len(ex) < 40:
+        raise CalibrationError(f"too little of the grain texture's edge is in the frame; {_HINT}")
+    fx, fy, fr, keep = _fit_circle(np.array(ex), np.array(ey))
+    d = np.hypot(np.array(ex) - fx, np.array(ey) - fy) - fr
+    return fx, fy, fr, float(np.sqrt(np.mean(d[keep] ** 2)))
+
+
+def _texture_disk(tex: np.ndarray) -> tuple[float, float, float]:
+    """Centre and radius of the textured disk of grains that contains the image centre."""
+    h, w = tex.shape
+    yy, xx = np.mgrid[0:h, 0:w]
+    central = np.hypot(xx - (w - 1) / 2, yy - (h - 1) / 2) < min(h, w) / 6
+    lvl_in = float(np.median(tex[central]))
+    lvl_out = float(np.percentile(tex, 5))
+    if not lvl_in > 2 * lvl_out:
+        raise CalibrationError(
+            f"no textured grain surface stands out from the wall in the frame; {_HINT}"
+        )
+    thr = 0.5 * (lvl_in + lvl_out)
+    k = max(3, min(h, w) // 100) | 1
+    mask = (cv2.GaussianBlur(tex, (0, 0), k) > thr).astype(np.uint8)
+    mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((k, k), np.uint8))
+    _n, labels = cv2.connectedComponents(mask)
+    lab = labels[central & (mask > 0)]
+    if lab.size == 0:
+        raise CalibrationError(f"no textured grain surface at the frame centre; {_HINT}")
+    big = int(np.bincount(lab).argmax())
+    disk = (labels == big).astype(np.uint8)
+    contours, _ = cv2.findContours(disk, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    pts = np.concatenate([c.reshape(-1, 2) for c in contours]).astype(float)
+    border = 3 * k
+    ok = (
+        (pts[:, 0] > border)
+        & (pts[:, 0] < w - 1 - border)
+        & (pts[:, 1] > border)
+        & (pts[:, 1] < h - 1 - border)
+    )
+    if ok.sum() < 50:
+        raise CalibrationError(
+            f"the cell wall is not visible (the grains reach the frame edge all round); {_HINT}"
+        )
+    cx, cy, r, keep = _fit_circle(pts[ok, 0], pts[ok, 1])
+    if not (0.1 * min(h, w) < r < 2 * max(h, w)) or keep.sum() < 50:
+        raise CalibrationError(f"no circular edge of the grain surface found; {_HINT}")
+    return cx, cy, r
+
+
+def _fine_edge_dark_wall(
+    img: np.ndarray, cx0: float, cy0: float, r_c: float, band: float, n_rays: int
+) -> tuple[float, float, float, float, int]:
+    """Edge of a wall darker than the gaps between the grains, traced on rays about r_c.
+
+    Walking inwards from the wall, the edge is where the intensity first rises half way from
+    the wall's level (median of the ray beyond r_c + band / 2) to the level of the gaps just
+    inside (the median 1-2.5 px past the first rise); rays where a grain, not a flat gap,
+    lies just inside are dropped (its blurred edge would spill over the wall).
+    """
+    theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
+    fine = 0.1
+    rho = np.arange(r_c - 2 * band, r_c + 1.5 * band + fine / 2, fine)
+    prof, ok = _sample_rays(img, cx0, cy0, rho, theta)
+    prof, th = prof[ok], theta[ok]
+    if len(th) < n_rays // 8:
+        raise CalibrationError(f"too little of the cell wall is inside the frame; {_HINT}")
+    wall_sel = rho > r_c + 0.5 * band
+    inner_sel = rho < r_c - 0.5 * band
+    wall = np.median(prof[:, wall_sel], axis=1)
+    noise = 1.4826 * np.median(np.abs(prof[:, wall_sel] - wall[:, None]), axis=1)
+    gaps = np.percentile(prof[:, inner_sel], 10, axis=1)
+    n_lo, n_hi = round(1.0 / fine), round(2.5 / fine)
+    start = int(np.searchsorted(rho, r_c + 0.5 * band))
+    edge = np.full(len(th), np.nan)
+    for j in range(len(th)):
+        step = gaps[j] - wall[j]
+        if not step > max(6 * noise[j], 1e-6):
+            continue
+        vals = prof[j, start::-1]  # inwards
+        r_in = rho[start::-1]
+        # first pass: the first clear departure from the wall's level (the gaps' level
+        # itself is not known yet: most of the band inside is covered by grains)
+        lvl = wall[j] + 2 * max(6 * noise[j], 0.1 * step)
+        m = -1
+        for _ in range(3):  # later passes use the level of the gap next to the crossing
+            half = wall[j] + 0.5 * (lvl - wall[j])
+            above = np.nonzero(vals > half)[0]
+            if above.size == 0 or above[0] == 0:
+                m = -1
+                break
+            m = int(above[0])
+            plateau = vals[m + n_lo : m + n_hi]
+            if plateau.size == 0:
+                m = -1
+                break
+            lvl = float(np.median(plateau))
+            # a gap, not a grain, right inside the edge: a flat plateau a little above the wall
+            if not (
+                lvl > wall[j] + 3 * noise[j]
+                and np.ptp(plateau) < 0.5 * (lvl - wall[j]) + 3 * noise[j]
+                and lvl < wall[j] + 1.5 * step
+            ):
+                m = -1
+                break
+        if m <= 0:
+            continue
+        a, b = vals[m - 1], vals[m]
+        f = (half - a) / (b - a) if a != b else 0.5
+        edge[j] = r_in[m - 1] + f * (r_in[m] - r_in[m - 1])
+    good = np.isfinite(edge)
+    if good.sum() < max(50, len(th) // 8):
+        raise CalibrationError(f"the cell wall's edge could not be traced; {_HINT}")
+    ex = cx0 + edge[good] * np.cos(th[good])
+    ey = cy0 + edge[good] * np.sin(th[good])
+    cx, cy, r, keep = _fit_circle(ex, ey)
+    # a grain's dark limb against the wall moves the crossing inwards, never outwards: keep
+    # the cluster about the mode of the residuals (the rays with a gap at the wall)
+    for _ in range(2):
+        d = np.hypot(ex - cx, ey - cy) - r
+        hist, bins = np.histogram(d, bins=np.arange(-6.0, 6.01, 0.25))
+        hist = np.convolve(hist, [1, 2, 1], mode="same")
+        mode = float(bins[int(np.argmax(hist))] + 0.125)
+        sel = np.abs(d - mode) < 1.0
+        if sel.sum() < 50:
+            break
+        cx, cy, r, keep1 = _fit_circle(ex[sel], ey[sel])
+        keep = np.zeros(len(ex), dtype=bool)
+        keep[np.nonzero(sel)[0][keep1]] = True
+    d = np.hypot(ex - cx, ey - cy) - r
+    rms = float(np.sqrt(np.mean(d[keep] ** 2)))
+    if keep.sum() < 50 or rms > 0.05 * r:
+        raise CalibrationError(f"the cell wall's edge is not a circle; {_HINT}")
+    return cx, cy, r, rms, int(keep.sum())
+
+
+def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, float, float, int]:
+    """Find the inner edge of the cell wall: where the grain texture ends.
+
+    Parameters
+    ----------
+    image : ndarray, shape (rows, columns) or (frames, rows, columns)
+        A grey frame, the mean of a few, or a few frames (best: the texture is then measured
+        on each frame, so moving grains keep theirs).
+    n_rays : int
+        Rays for the fine edge search.
+
+    Returns
+    -------
+    cx, cy, r, rms, n : float, float, float, float, int
+        Centre (px, pixel-centre coordinates), radius of the wall's inner edge (px), RMS fit
+        residual (px), and the number of edge points used.
+
+    Raises
+    ------
+    CalibrationError
+        No wall could be found, or the edge found is not where the grain texture ends; the
+        message asks for ``--center-px`` and ``--mm-per-px``.
+
+    Notes
+    -----
+    The grains are the textured region (:func:`texture_map`), whatever the brightness of the
+    wall: bright, dark, or about that of the grains. The texture gives a coarse circle (the
+    textured component at the frame centre, then the fall of the angular median of the
+    texture about its centre, good to a few px); the intensity step between the gaps of the
+    grains and the wall gives the fine edge, traced on rays with sub-pixel crossings:
+
+    - a wall brighter than the gaps: the rim-level search (the wall's level per ray, walking
+      inwards to the first half-way fall to the gaps, rays with a clear gap kept), seeded by
+      the bright cell on a dark surround, or by the texture circle when that seed is not
+      consistent with it;
+    - a wall darker than the gaps: the mirror search (:func:`_fine_edge_dark_wall`).
+
+    Any fit is accepted only when its radius is within ``max(4 px, 1.5 %)`` of where the
+    texture ends and its centre within ``max(3 px, 1 %)`` of the texture circle's.
+    """
+    arr = np.asarray(image, dtype=np.float32)
+    stack = arr if arr.ndim == 3 else arr[None]
+    img = stack.mean(axis=0) if arr.ndim == 3 else arr
+    tex = texture_map(stack)
+    cx_d, cy_d, r_d = _texture_disk(tex)
+    cx_t, cy_t, r_t, rms_t = _texture_circle(tex, cx_d, cy_d, r_d)
+    _r, drop = texture_edge(tex, cx_t, cy_t, r_t)
+    if not drop > 0.15:
+        raise CalibrationError(f"no edge of the grain texture found; {_HINT}")
+
+    def consistent(fit) -> bool:
+        cx, cy, r = fit[:3]
+        r_e, _ = texture_edge(tex, cx, cy, r)
+        return (
+            abs(r - r_e) <= max(4.0, 0.015 * r)
+            and abs(r - r_t) <= max(6.0, 0.025 * r)
+            and math.hypot(cx - cx_t, cy - cy_t) <= max(3.0, 0.01 * r)
+        )
+
+    tried = []
+    try:
+        fit = _wall_bright_surround(img, n_rays)
+        if consistent(fit):
+            return fit
+        tried.append("bright surround: edge not where the texture ends")
+    except CalibrationError as exc:
+        tried.append(str(exc).split(";")[0])
+    # seeded by the texture circle: polarity from the wall against the gaps
+    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
+    band = max(8.0, 0.02 * r_t, 3 * rms_t)  # wider when the texture circle is poor
+    rho = np.arange(r_t - 2 * band, r_t + 1.5 * band, 0.5)
+    prof, ok = _sample_rays(img, cx_t, cy_t, rho, theta)
+    if ok.sum() < 16:
+        raise CalibrationError(f"too little of the cell wall is inside the frame; {_HINT}")
+    wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
+    gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
+    for finder in (
+        (lambda: _fine_edge_dark_wall(img, cx_t, cy_t, r_t, band, n_rays))
+        if np.median(wall - gaps) < 0
+        else (lambda: _wall_levels(img, cx_t, cy_t, r_t, band, n_rays)),
+    ):
+        try:
+            fit = finder()
+        except CalibrationError as exc:
+            tried.append(str(exc).split(";")[0])
+            continue
+        if consistent(fit):
+            return fit
+        tried.append("texture-seeded edge not where the texture ends")
+    raise CalibrationError(
+        f"the cell wall's edge could not be found where the grain texture ends "
+        f"({'; '.join(tried)}); {_HINT}"
+    )
+
+
 def calibrate(
     image: np.ndarray,
     *,
@@ -273,8 +597,8 @@ def calibrate(
 
     Parameters
     ----------
-    image : ndarray
-        A grey frame (or the mean of a few).
+    image : ndarray, shape (rows, columns) or (frames, rows, columns)
+        A grey frame, the mean of a few, or a few frames (see :func:`find_wall`).
     cell_radius_mm : float
         R, the inner radius of the wall (mm).
     center_px : (float, float), optional

@@ -27,12 +27,11 @@ _EXP_FIELDS = {f.name for f in dataclasses.fields(Experiment)}
 _PIV_FIELDS = {f.name for f in dataclasses.fields(PivParams)}
 
 
-def _mean_image(frames: FrameSequence, n: int = 5) -> np.ndarray:
+def _calibration_frames(frames: FrameSequence, n: int = 5) -> np.ndarray:
+    """A few frames spread over the video, stacked (the wall search measures the grain
+    texture on each, so that moving grains keep it, and traces the wall on their mean)."""
     idx = np.unique(np.linspace(0, len(frames) - 1, min(n, len(frames))).round().astype(int))
-    acc = np.zeros(frames.shape, dtype=np.float64)
-    for i in idx:
-        acc += frames[int(i)]
-    return (acc / len(idx)).astype(np.float32)
+    return np.stack([np.asarray(frames[int(i)], dtype=np.float32) for i in idx])
 
 
 def run_piv(
@@ -112,7 +111,9 @@ def run_piv(
             f"{src}: {len(frames)} frame selected; at least one pair of frames is needed"
         )
     cal = calibrate(
-        _mean_image(frames) if (exp.center_px is None or exp.mm_per_px is None) else frames[0],
+        _calibration_frames(frames)
+        if (exp.center_px is None or exp.mm_per_px is None)
+        else frames[0],
         cell_radius_mm=exp.cell_radius_mm,
         center_px=exp.center_px,
         mm_per_px=exp.mm_per_px,
