@@ -145,3 +145,12 @@ def test_ring_spectra_layout(rng: np.random.Generator) -> None:
     np.testing.assert_allclose(
         spec[o : o + want.size].reshape(want.shape), want, rtol=1e-4, atol=1e-3
     )
+
+
+def test_prefilter_chosen_by_grain_size() -> None:
+    from shearzone.piv import PivParams
+
+    p = PivParams()
+    assert p.prefilter_for(5.0) == pytest.approx(0.9)  # 5-7 px grains: pixel locking
+    assert p.prefilter_for(9.0) == 0.0  # our 1000 px footage: unchanged
+    assert PivParams(prefilter_sigma_px=0.0).prefilter_for(5.0) == 0.0

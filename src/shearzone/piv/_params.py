@@ -43,6 +43,14 @@ class PivParams:
         about half its scatter at about ten times its cost (worth it for slow flows filmed
         long, where the unwrapping is not the bottleneck of accuracy per second); bicubic is
         biased towards zero shift and kept only for comparison.
+    prefilter_sigma_px : float or None
+        Gaussian prefilter of each frame before the polar sampling (px). None (auto): 0.9 px
+        when a grain is under ``prefilter_below_grain_px`` pixels across, else none. Grains of
+        5-7 px carry texture near the Nyquist limit, which bilinear sampling locks to the pixel
+        grid (measured on independent footage at 0.3-0.4 mm/px: rigid region 1.3e-3 low,
+        omega0 1.3 % low; with the prefilter 6e-4 and 0.1 %).
+    prefilter_below_grain_px : float
+        Grain size (px) under which the automatic prefilter is used.
     max_wavelength_mm : float
         Longest texture wavelength used (mm along the ring). Longer ones carry illumination,
         vignetting and glare, which do not move with the grains.
@@ -102,6 +110,8 @@ class PivParams:
     row_spacing_px: float = 1.5
     min_wavelength_px: float = 5.0
     interpolation: str = "linear"
+    prefilter_sigma_px: float | None = None
+    prefilter_below_grain_px: float = 8.0
     max_wavelength_mm: float = 12.0
     max_lag_frames: int | None = None
     pair_step_fraction: float = 1.0 / 8.0
@@ -146,6 +156,14 @@ class PivParams:
             self.interpolation in ("linear", "lanczos4", "cubic"),
             f"interpolation must be linear, lanczos4 or cubic, got {self.interpolation!r}",
         )
+        if self.prefilter_sigma_px is not None:
+            _check(
+                isinstance(self.prefilter_sigma_px, int | float)
+                and math.isfinite(self.prefilter_sigma_px)
+                and 0 <= self.prefilter_sigma_px <= 5,
+                f"prefilter_sigma_px must be in [0, 5], got {self.prefilter_sigma_px!r}",
+            )
+        pos("prefilter_below_grain_px")
         if self.max_lag_frames is not None:
             _check(
                 isinstance(self.max_lag_frames, int) and self.max_lag_frames >= 1,
@@ -178,6 +196,12 @@ class PivParams:
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,
             "omega0_taper_mm must be >= 0 and below twice omega0_radius_mm",
         )
+
+    def prefilter_for(self, grain_px: float) -> float:
+        """The prefilter sigma (px) used for grains `grain_px` pixels across."""
+        if self.prefilter_sigma_px is not None:
+            return float(self.prefilter_sigma_px)
+        return 0.9 if grain_px < self.prefilter_below_grain_px else 0.0
 
     def replace(self, **changes: Any) -> PivParams:
         """Return a copy with `changes` applied (None values are ignored)."""

@@ -66,6 +66,8 @@ class RingGrid:
         The remap tables (shape (m, 4096)).
     interpolation : int
         OpenCV interpolation flag used by :func:`unwrap_polar` by default.
+    prefilter_sigma_px : float
+        Gaussian prefilter applied to each frame before sampling (px; 0: none).
     """
 
     center_px: tuple[float, float]
@@ -84,6 +86,7 @@ class RingGrid:
     map_x: np.ndarray
     map_y: np.ndarray
     interpolation: int = cv2.INTER_LINEAR
+    prefilter_sigma_px: float = 0.0
 
     @property
     def n_rings(self) -> int:
@@ -120,6 +123,7 @@ def polar_grid(
     min_wavelength_px: float = 3.0,
     row_spacing_px: float | None = None,
     interpolation: str = "linear",
+    prefilter_sigma_px: float = 0.0,
 ) -> RingGrid:
     """Build the shared remap table of a set of rings.
 
@@ -141,6 +145,10 @@ def polar_grid(
         Radial spacing of the polar rows (px); default `sample_spacing_px`.
     interpolation : {"linear", "lanczos4", "cubic"}
         Sampling kernel (see :data:`INTERPOLATION`).
+    prefilter_sigma_px : float
+        Gaussian prefilter of each frame before sampling (px; 0: none). Grains a few pixels
+        across have texture up to the Nyquist limit, where bilinear sampling locks the shift
+        to the pixel grid; a sigma of about 1 px removes it (see PivParams).
 
     Returns
     -------
@@ -203,6 +211,7 @@ def polar_grid(
         map_x=map_x.reshape(m, _MAP_WIDTH),
         map_y=map_y.reshape(m, _MAP_WIDTH),
         interpolation=INTERPOLATION[interpolation],
+        prefilter_sigma_px=float(prefilter_sigma_px),
     )
 
 
@@ -233,8 +242,11 @@ def unwrap_polar(
     """
     if work is None:
         work = np.empty(grid.map_x.shape, dtype=np.float32)
+    src = np.ascontiguousarray(frame, dtype=np.float32)
+    if grid.prefilter_sigma_px > 0:
+        src = cv2.GaussianBlur(src, (0, 0), grid.prefilter_sigma_px)
     cv2.remap(
-        np.ascontiguousarray(frame, dtype=np.float32),
+        src,
         grid.map_x,
         grid.map_y,
         grid.interpolation if interpolation is None else interpolation,

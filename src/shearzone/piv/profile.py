@@ -620,6 +620,7 @@ def measure_profile(
         sample_spacing_px=p.sample_spacing_px,
         row_spacing_px=p.row_spacing_px,
         interpolation=p.interpolation,
+        prefilter_sigma_px=p.prefilter_for(grain_diameter_mm / mm_per_px),
         min_wavelength_px=p.min_wavelength_px,
     )
     if hasattr(frames, "iter_frames"):
