@@ -154,3 +154,14 @@ def test_prefilter_chosen_by_grain_size() -> None:
     assert p.prefilter_for(5.0) == pytest.approx(0.9)  # 5-7 px grains: pixel locking
     assert p.prefilter_for(9.0) == 0.0  # our 1000 px footage: unchanged
     assert PivParams(prefilter_sigma_px=0.0).prefilter_for(5.0) == 0.0
+
+
+def test_texture_error_grows_for_small_grains() -> None:
+    from shearzone.piv import PivParams
+
+    p = PivParams()
+    assert p.texture_error_for(9.0) == pytest.approx(p.texture_error)  # as calibrated
+    assert p.texture_error_for(20.0) == pytest.approx(p.texture_error)  # never below
+    # measured on independent footage: 2.3-2.7e-2 at 5 px grains
+    assert 1.8e-2 < p.texture_error_for(5.0) < 2.5e-2
+    assert p.texture_error_for(3.0) == p.texture_error_for(5.0)  # capped

@@ -91,7 +91,13 @@ class PivParams:
         a grain's lamp-facing highlight translates with it instead of turning; the same grains
         are in every block of pairs, so the block scatter misses it. Calibrated on synthetic
         rigid rotation (1000 px frames, 0.22 mm/px, seeds 1-2: RMS relative error about
-        7e-4 at r = 10 mm, falling as 1/r); added to ``omega_err`` in quadrature.
+        7e-4 at r = 10 mm, falling as 1/r); added to ``omega_err`` in quadrature. For grains
+        fewer than `texture_error_grain_px` pixels across it grows as ``(g0 / g)^3`` (g0 that
+        size, g the grain size in px; capped at g = 5 px): measured on independent footage
+        (bench/independent_footage.py, rigid region 5-40 mm, seeds 3 and 5) as 7-9e-3 at
+        6.7 px and 2.3-2.7e-2 at 5 px, against 3.5e-3 at 9 px.
+    texture_error_grain_px : float
+        Grain size (px) at which `texture_error` was calibrated.
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -124,6 +130,7 @@ class PivParams:
     min_contrast: float = 0.03
     min_band_modes: int = 4
     texture_error: float = 3.5e-3
+    texture_error_grain_px: float = 9.0
     omega0_radius_mm: float = 5.0
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -164,6 +171,7 @@ class PivParams:
                 f"prefilter_sigma_px must be in [0, 5], got {self.prefilter_sigma_px!r}",
             )
         pos("prefilter_below_grain_px")
+        pos("texture_error_grain_px")
         if self.max_lag_frames is not None:
             _check(
                 isinstance(self.max_lag_frames, int) and self.max_lag_frames >= 1,
@@ -202,6 +210,11 @@ class PivParams:
         if self.prefilter_sigma_px is not None:
             return float(self.prefilter_sigma_px)
         return 0.9 if grain_px < self.prefilter_below_grain_px else 0.0
+
+    def texture_error_for(self, grain_px: float) -> float:
+        """`texture_error` for grains `grain_px` pixels across (see the class notes)."""
+        g = max(float(grain_px), 5.0)
+        return self.texture_error * max(1.0, (self.texture_error_grain_px / g) ** 3)
 
     def replace(self, **changes: Any) -> PivParams:
         """Return a copy with `changes` applied (None values are ignored)."""

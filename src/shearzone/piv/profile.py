@@ -649,7 +649,8 @@ def measure_profile(
         edges, omega, res["valid"], grain_diameter_mm=grain_diameter_mm
     )
     r_c = grid.centers_mm
-    err_texture = p.texture_error * np.abs(omega) * grain_diameter_mm / r_c
+    tex_err = p.texture_error_for(grain_diameter_mm / mm_per_px)
+    err_texture = tex_err * np.abs(omega) * grain_diameter_mm / r_c
     omega_err = np.sqrt(res["omega_err"] ** 2 + err_grain**2 + err_texture**2)
     om_d = abs(float(omega_drive))
     omega0 = sense * res["omega0_img"]
@@ -667,7 +668,7 @@ def measure_profile(
     omega0_err = float(
         np.sqrt(
             res["omega0_err"] ** 2
-            + (p.texture_error * abs(omega0) * grain_diameter_mm / r0_eff) ** 2
+            + (tex_err * abs(omega0) * grain_diameter_mm / r0_eff) ** 2
             + corr_err**2
         )
     )
