@@ -1,16 +1,26 @@
 """Calibration from the image: the cell wall gives the axis (px) and the scale (mm/px).
 
-The wall is seen from above as a uniform rim just outside the grains (interface.md: the cell
-radius R is "where the grains end and the wall begins"). :func:`find_wall` works in two steps:
+The cell radius R is "where the grains end and the wall begins" (interface.md), whatever the
+wall looks like: bright, dark, or about as bright as the grains. :func:`find_wall`:
 
-1. coarse: the textured disk of grains (local standard deviation above Otsu's threshold), its
-   outline away from the frame border, and an algebraic circle fit;
-2. fine: on 1440 rays from the coarse centre, the mean image is sampled every 0.1 px across the
-   coarse edge; walking inwards from the rim, the edge is where the intensity first falls half way
-   from the rim level to the level of the grains (linear sub-pixel crossing). A geometric circle
-   fit with iterative 3-MAD outlier rejection gives the centre and R in px.
+1. the grains are the *textured* region: :func:`texture_map` (local RMS of the high-passed
+   intensity at grain scale, relative to the local brightness with a floor) on each of a few
+   frames; the component at the frame centre gives a rough disk, and per-ray ends of the
+   texture a circle good to 1-3 px (:func:`_texture_circle`);
+2. fine: the intensity step between the gaps of the grains and the wall, traced on 1440 rays
+   with linear sub-pixel crossings, and a geometric circle fit with outlier rejection. For a
+   wall brighter than the gaps the rim-level search below (seeded by the bright cell on a
+   dark surround, as before, or by the texture circle); for a wall darker than the gaps its
+   mirror (:func:`_fine_edge_dark_wall`).
 
-A rim cut by the frame edge (non-square frames, an off-centre camera) leaves those rays out.
+A fit is returned only when its edge is where the texture ends (within max(4 px, 1.5 %)) and
+its centre near the texture circle's; otherwise CalibrationError asks for --center-px and
+--mm-per-px. A rim cut by the frame edge (non-square frames, an off-centre camera) leaves
+those rays out.
+
+The rim-level search (bright wall): on rays from the coarse centre, the mean image is sampled
+every 0.1 px across the coarse edge; walking inwards from the rim, the edge is where the
+intensity first falls half way from the rim level to the level of the grains' gaps.
 """
 
 from __future__ import annotations
@@ -279,19 +289,16 @@ def _texture_profile(tex: np.ndarray, cx: float, cy: float, r_max: float, step: 
     """Median over angle of the texture map on circles about (cx, cy): radii and levels."""
     rho = np.arange(0.3 * r_max, r_max, step)
     theta = 2 * np.pi * (np.arange(720) + 0.5) / 720
-    prof, ok = _sample_rays(tex, cx, cy, rho, theta)
+    prof, _ = _sample_rays(tex, cx, cy, rho, theta)
     h, w = tex.shape
     xs = cx + rho[None, :] * np.cos(theta)[:, None]
     ys = cy + rho[None, :] * np.sin(theta)[:, None]
     inside = (xs >= 0) & (ys >= 0) & (xs <= w - 1) & (ys <= h - 1)
     prof = np.where(inside, prof, np.nan)
-    with np.errstate(all="ignore"):
-        import warnings
-
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", RuntimeWarning)
-            med = np.nanmedian(prof, axis=0)
-    del ok
+    n_in = inside.sum(axis=0)
+    med = np.full(len(rho), np.nan)
+    some = n_in > 0
+    med[some] = np.nanmedian(prof[:, some], axis=0)
     return rho, med
 
 
@@ -567,19 +574,16 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> tuple[float, float, f
         raise CalibrationError(f"too little of the cell wall is inside the frame; {_HINT}")
     wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
     gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
-    for finder in (
-        (lambda: _fine_edge_dark_wall(img, cx_t, cy_t, r_t, band, n_rays))
-        if np.median(wall - gaps) < 0
-        else (lambda: _wall_levels(img, cx_t, cy_t, r_t, band, n_rays)),
-    ):
-        try:
-            fit = finder()
-        except CalibrationError as exc:
-            tried.append(str(exc).split(";")[0])
-            continue
+    try:
+        if np.median(wall - gaps) < 0:  # the wall is darker than the gaps between grains
+            fit = _fine_edge_dark_wall(img, cx_t, cy_t, r_t, band, n_rays)
+        else:
+            fit = _wall_levels(img, cx_t, cy_t, r_t, band, n_rays)
         if consistent(fit):
             return fit
         tried.append("texture-seeded edge not where the texture ends")
+    except CalibrationError as exc:
+        tried.append(str(exc).split(";")[0])
     raise CalibrationError(
         f"the cell wall's edge could not be found where the grain texture ends "
         f"({'; '.join(tried)}); {_HINT}"
