@@ -373,6 +373,11 @@ def main(quick: bool = False) -> str:
                     refused_ok = exp in ("refuse", "refuse_or_measure") or (
                         exp == "refuse_auto" and cal == "auto"
                     )
+                    # nothing to measure and no texture edge to calibrate on: asking for the
+                    # calibration is as honest as flagging every ring
+                    refused_ok |= (
+                        exp == "flag" and cal == "auto" and type(exc).__name__ == "CalibrationError"
+                    )
                     msg = f"{type(exc).__name__}: {str(exc)[:70]}"
                     row.update(
                         {

@@ -80,7 +80,8 @@ class PivParams:
         Absolute floor of the texture: a ring whose band-passed RMS intensity is below this
         fraction of its mean intensity is not measured. Grains give 0.1-0.5; a texture-free
         surface shows only the camera's fixed pixel pattern (PRNU, ~0.01) and noise, whose
-        zero-shift peak would otherwise read as omega = 0.
+        zero-shift peak would otherwise read as omega = 0. With a prefilter the floor is
+        lowered by the filter's RMS transfer over the band (it lowers both alike).
     min_band_modes : int
         Fewest angular wavenumbers a ring must hold in the band used: a ring a few pixels
         round (k_max = 2 pi r / min_wavelength_px) has one or two modes, whose peak is

@@ -354,6 +354,7 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
     weights = []
     texture = np.zeros(n)  # band variance of the texture per sample (counts^2)
     contrast = np.zeros(n)  # band-passed RMS over the mean intensity of the ring
+    floor_gain = np.ones(n)
     for i in range(n):
         o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
         w = _band_weights(o1 - o0, rc[i], g.mm_per_px, p)
@@ -362,6 +363,12 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
         texture[i] = 2 * float(np.dot(w, acc.power[o0:o1])) / norm
         mean_sq = float(acc.power[o0]) / norm  # k = 0: the squared mean (plus its variance)
         contrast[i] = math.sqrt(texture[i] / mean_sq) if mean_sq > 0 else 0.0
+        # the prefilter lowers grains and camera pattern alike: so does the floor (RMS of the
+        # Gaussian's transfer over the band, at this ring's angular wavenumbers)
+        sig = g.prefilter_sigma_px
+        if sig > 0 and w.sum() > 0:
+            k_px = np.arange(o1 - o0)[w > 0] / max(rc[i] / g.mm_per_px, 1e-9)
+            floor_gain[i] = math.sqrt(float(np.mean(np.exp(-((sig * k_px) ** 2)))))
     tex_ref = float(np.median(texture[g.inside])) if g.inside.any() else 0.0
     out["texture"] = texture
     out["contrast"] = contrast
@@ -372,7 +379,7 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
             g.inside[i]
             and w.sum() >= p.min_band_modes  # enough angular modes for an unambiguous peak
             and texture[i] >= (p.min_texture_fraction**2) * tex_ref  # not flat or saturated
-            and contrast[i] >= p.min_contrast  # grains, not the camera's fixed pattern
+            and contrast[i] >= p.min_contrast * floor_gain[i]  # grains, not the camera
         )
     out["measurable"] = measurable
     for i in range(n):
@@ -421,7 +428,8 @@ def analyse(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = Non
     msq_disk = sum(taper[i] * npix[i] * texture[i] / max(contrast[i], 1e-12) ** 2 for i in disk)
     disk_contrast = math.sqrt(tex_disk / msq_disk) if msq_disk > 0 else 0.0
     out["omega0_contrast"] = disk_contrast
-    if disk and all(g.inside[i] for i in disk) and disk_contrast >= p.min_contrast:
+    gain0 = float(np.mean([floor_gain[i] for i in disk])) if disk else 1.0
+    if disk and all(g.inside[i] for i in disk) and disk_contrast >= p.min_contrast * gain0:
         nk0 = max(int(g.n_k[i]) for i in disk)
         w0 = np.zeros(nk0)
         w0[1:] = 1.0
