@@ -49,6 +49,17 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         help="polar sampling kernel (default linear; lanczos4: less scatter, ~10x slower)",
     )
     m.add_argument(
+        "--prefilter-sigma-px",
+        type=float,
+        help="Gaussian prefilter before the polar sampling (px; default 0.9 for grains "
+        "under 8 px, else 0)",
+    )
+    m.add_argument(
+        "--min-contrast",
+        type=float,
+        help="texture floor: band-passed RMS over the mean intensity (default 0.03)",
+    )
+    m.add_argument(
         "--no-center-refine",
         dest="refine_center",
         action="store_false",
@@ -90,5 +101,7 @@ def _handler(args: argparse.Namespace) -> int:
         max_wavelength_mm=args.max_wavelength_mm,
         refine_center=args.refine_center,
         interpolation=args.interpolation,
+        prefilter_sigma_px=args.prefilter_sigma_px,
+        min_contrast=args.min_contrast,
     )
     return 0
