@@ -43,6 +43,14 @@ class PivParams:
         about half its scatter at about ten times its cost (worth it for slow flows filmed
         long, where the unwrapping is not the bottleneck of accuracy per second); bicubic is
         biased towards zero shift and kept only for comparison.
+    prefilter_sigma_px : float or None
+        Gaussian prefilter of each frame before the polar sampling (px). None (auto): 0.9 px
+        when a grain is under ``prefilter_below_grain_px`` pixels across, else none. Grains of
+        5-7 px carry texture near the Nyquist limit, which bilinear sampling locks to the pixel
+        grid (measured on independent footage at 0.3-0.4 mm/px: rigid region 1.3e-3 low,
+        omega0 1.3 % low; with the prefilter 6e-4 and 0.1 %).
+    prefilter_below_grain_px : float
+        Grain size (px) under which the automatic prefilter is used.
     max_wavelength_mm : float
         Longest texture wavelength used (mm along the ring). Longer ones carry illumination,
         vignetting and glare, which do not move with the grains.
@@ -52,9 +60,12 @@ class PivParams:
         Pairs of lag L start every ``max(1, round(L * pair_step_fraction))`` frames; long lags need
         fewer pairs (they overlap heavily in time) and this bounds memory and work.
     n_blocks : int
-        Number of consecutive blocks of pairs whose scatter gives ``omega_err``.
+        Number of consecutive blocks of pairs whose scatter gives ``omega_err``. A short video
+        that cannot fill them uses fewer (down to 2, one pair each); the block error then has
+        fewer degrees of freedom and is widened by the ratio of Student's t factors.
     min_pairs_per_block : int
-        A lag is used only when every block holds at least this many pairs.
+        A lag is used only when every block holds at least this many pairs (relaxed to 1 for
+        a short video).
     min_peak_strength : float
         Smallest normalized correlation peak (0..1) accepted.
     max_peak_ratio : float
@@ -65,13 +76,29 @@ class PivParams:
     min_texture_fraction : float
         A ring whose texture (standard deviation of the intensity in the band used) is below
         this fraction of the median ring's is not measured (flat, blank or saturated).
+    min_contrast : float
+        Absolute floor of the texture: a ring whose band-passed RMS intensity is below this
+        fraction of its mean intensity is not measured. Grains give 0.1-0.5; a texture-free
+        surface shows only the camera's fixed pixel pattern (PRNU, ~0.01) and noise, whose
+        zero-shift peak would otherwise read as omega = 0. With a prefilter the floor is
+        lowered by the filter's RMS transfer over the band (it lowers both alike).
+    min_band_modes : int
+        Fewest angular wavenumbers a ring must hold in the band used: a ring a few pixels
+        round (k_max = 2 pi r / min_wavelength_px) has one or two modes, whose peak is
+        ambiguous and biased.
     texture_error : float
         Systematic error of a ring from the texture of its grains, as a fraction of omega times
         d / r (d the grain diameter): the grains a ring cuts at its edges are seen in part, and
         a grain's lamp-facing highlight translates with it instead of turning; the same grains
         are in every block of pairs, so the block scatter misses it. Calibrated on synthetic
         rigid rotation (1000 px frames, 0.22 mm/px, seeds 1-2: RMS relative error about
-        7e-4 at r = 10 mm, falling as 1/r); added to ``omega_err`` in quadrature.
+        7e-4 at r = 10 mm, falling as 1/r); added to ``omega_err`` in quadrature. For grains
+        fewer than `texture_error_grain_px` pixels across it grows as ``(g0 / g)^3`` (g0 that
+        size, g the grain size in px; capped at g = 5 px): measured on independent footage
+        (bench/independent_footage.py, rigid region 5-40 mm, seeds 3 and 5) as 7-9e-3 at
+        6.7 px and 2.3-2.7e-2 at 5 px, against 3.5e-3 at 9 px.
+    texture_error_grain_px : float
+        Grain size (px) at which `texture_error` was calibrated.
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -90,6 +117,8 @@ class PivParams:
     row_spacing_px: float = 1.5
     min_wavelength_px: float = 5.0
     interpolation: str = "linear"
+    prefilter_sigma_px: float | None = None
+    prefilter_below_grain_px: float = 8.0
     max_wavelength_mm: float = 12.0
     max_lag_frames: int | None = None
     pair_step_fraction: float = 1.0 / 8.0
@@ -99,7 +128,10 @@ class PivParams:
     max_peak_ratio: float = 0.8
     max_shift_fraction: float = 0.25
     min_texture_fraction: float = 0.03
+    min_contrast: float = 0.03
+    min_band_modes: int = 4
     texture_error: float = 3.5e-3
+    texture_error_grain_px: float = 9.0
     omega0_radius_mm: float = 5.0
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -132,6 +164,15 @@ class PivParams:
             self.interpolation in ("linear", "lanczos4", "cubic"),
             f"interpolation must be linear, lanczos4 or cubic, got {self.interpolation!r}",
         )
+        if self.prefilter_sigma_px is not None:
+            _check(
+                isinstance(self.prefilter_sigma_px, int | float)
+                and math.isfinite(self.prefilter_sigma_px)
+                and 0 <= self.prefilter_sigma_px <= 5,
+                f"prefilter_sigma_px must be in [0, 5], got {self.prefilter_sigma_px!r}",
+            )
+        pos("prefilter_below_grain_px")
+        pos("texture_error_grain_px")
         if self.max_lag_frames is not None:
             _check(
                 isinstance(self.max_lag_frames, int) and self.max_lag_frames >= 1,
@@ -153,12 +194,28 @@ class PivParams:
         _check(0 < self.max_peak_ratio <= 1, "max_peak_ratio must be in (0, 1]")
         _check(0 < self.max_shift_fraction <= 0.5, "max_shift_fraction must be in (0, 0.5]")
         _check(0 <= self.min_texture_fraction < 1, "min_texture_fraction must be in [0, 1)")
+        _check(0 <= self.min_contrast < 1, "min_contrast must be in [0, 1)")
+        _check(
+            isinstance(self.min_band_modes, int) and self.min_band_modes >= 1,
+            f"min_band_modes must be an integer >= 1, got {self.min_band_modes!r}",
+        )
         _check(self.texture_error >= 0, "texture_error must be >= 0")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,
             "omega0_taper_mm must be >= 0 and below twice omega0_radius_mm",
         )
+
+    def prefilter_for(self, grain_px: float) -> float:
+        """The prefilter sigma (px) used for grains `grain_px` pixels across."""
+        if self.prefilter_sigma_px is not None:
+            return float(self.prefilter_sigma_px)
+        return 0.9 if grain_px < self.prefilter_below_grain_px else 0.0
+
+    def texture_error_for(self, grain_px: float) -> float:
+        """`texture_error` for grains `grain_px` pixels across (see the class notes)."""
+        g = max(float(grain_px), 5.0)
+        return self.texture_error * max(1.0, (self.texture_error_grain_px / g) ** 3)
 
     def replace(self, **changes: Any) -> PivParams:
         """Return a copy with `changes` applied (None values are ignored)."""
