@@ -101,10 +101,14 @@ def test_shear_rate_zone_error_matches_scatter(noise):
 
 
 def test_shear_rate_zone_says_nan_where_noise_swamps_it(rng):
-    # At noise 0.02 the unguarded estimate was off by 5 mm RMS (bench_compare): now it says NaN.
-    w = erf_profile(R, 60.0, 8.0, 1.0) + rng.normal(0, 0.02, R.size)
-    z = shear_rate_zone(R, w, omega_norm_err=np.full(R.size, 0.02))
-    assert math.isnan(z.R_s_mm) and math.isnan(z.delta_mm)
+    # Measured over 80 seeds: at noise 0.02 it answers about half the time, with honest errors
+    # (stated/actual 1.0 in R_s, 1.2 in delta; the unguarded estimate was off by 5 mm RMS); at
+    # noise 0.05 it never answers. Unguarded, it returned R_s 17.6 mm RMS off there.
+    for seed in range(5):
+        noisy = np.random.default_rng(seed).normal(0, 0.05, R.size)
+        w = erf_profile(R, 60.0, 8.0, 1.0) + noisy
+        z = shear_rate_zone(R, w, omega_norm_err=np.full(R.size, 0.05))
+        assert math.isnan(z.R_s_mm) and math.isnan(z.delta_mm)
 
 
 def test_noisy_axis_rings_do_not_capture_the_peak():

@@ -114,12 +114,16 @@ def shear_rate_zone(
     """Centre and width of the shear zone from the peak and variance of the shear rate.
 
     With `omega_norm_err` the errors of R_s and delta are the spread of the estimates over
-    `n_resample` copies of the profile with Gaussian noise of that size added (a parametric
-    resampling around the data, so slightly conservative). Where the estimator breaks down the
-    answer is NaN, not a number that merely looks like one: when more than 20 % of the copies
-    give no zone, the spread of R_s exceeds half the width, or that of delta a quarter of it
-    (noise inflates the variance: at noise 0.02 on 0.5 mm rings delta came out 18.9 +- 5.9 mm
-    for a true 8 mm).
+    `n_resample` copies of the profile with Gaussian noise of that size added. The copies are
+    drawn around the profile smoothed over one standard deviation of the zone (a kernel that
+    keeps its first two moments), not around the noisy data: copies of the data would carry
+    sqrt(2) times the stated noise, which made a 3 %-amplitude smooth-bottom profile look
+    unmeasurable although its estimate was right (59.7 mm for a true 60). Where the estimator
+    breaks down the answer is NaN, not a number that merely looks like one: when more than
+    20 % of the copies give no zone, the spread of R_s exceeds half the width, or that of delta
+    a quarter of it. Measured on the erf profile (R_s 60, delta 8 mm) on 0.5 mm rings: stated
+    errors are 0.8-1.2 times the actual ones for noise 0.0015-0.02; at 0.02 half the profiles
+    get NaN, at 0.05 all do.
 
     Parameters
     ----------
@@ -176,12 +180,13 @@ def shear_rate_zone(
     if omega_norm_err is None or n_resample < 2 or not math.isfinite(zone.R_s_mm):
         return zone
     e = _clean_like(r_mm, omega_norm, use, omega_norm_err)
+    centre = _smoothed(r, w, zone.delta_mm / math.sqrt(2.0))
     rng = np.random.default_rng(seed)
     est = np.array(
         [
             (z.R_s_mm, z.delta_mm)
             for z in (
-                _shear_rate_zone(r, w + rng.normal(0.0, 1.0, w.size) * e, **kw)
+                _shear_rate_zone(r, centre + rng.normal(0.0, 1.0, w.size) * e, **kw)
                 for _ in range(n_resample)
             )
         ]
@@ -193,6 +198,16 @@ def shear_rate_zone(
     if rs_err > 0.5 * zone.delta_mm or d_err > 0.25 * zone.delta_mm:
         return ShearRateZone(math.nan, math.nan, zone.window_mm, rs_err, d_err)
     return ShearRateZone(zone.R_s_mm, zone.delta_mm, zone.window_mm, rs_err, d_err)
+
+
+def _smoothed(r: np.ndarray, w: np.ndarray, sigma_mm: float) -> np.ndarray:
+    """`w` smoothed by a quadratic Savitzky-Golay kernel about `sigma_mm` wide, on `r`."""
+    dr = float(np.median(np.diff(r)))
+    grid = np.arange(r[0], r[-1] + 0.5 * dr, dr)
+    n = max(round(sigma_mm / dr) | 1, 5)
+    if n >= grid.size:
+        return w
+    return np.interp(r, grid, savgol_filter(np.interp(grid, r, w), n, 2, mode="interp"))
 
 
 def _error_outliers(r_mm: np.ndarray, err: np.ndarray, use: np.ndarray) -> np.ndarray:
@@ -251,12 +266,28 @@ def _shear_rate_zone(
     drop = float(np.nanmax(wg) - np.nanmin(wg))
     if not drop > 0 or not np.nanmax(s) > 0:
         return nan
-    k = int(np.argmax(s))
+    # Where the zone is: the maximum of s smoothed over about 6 mm. The raw maximum can be a
+    # single noisy ring (on a 3 %-amplitude profile, rings near the axis with errors of 2-3 % of
+    # the amplitude made spikes as tall as the zone's peak).
+    n0 = max(round(6.0 / dr) | 1, 5)
+    s0 = savgol_filter(s, n0, 2, mode="interp") if n0 < s.size else s
+    k = int(np.argmax(s0))
+    if not s[k] > 0:
+        return nan
     # Start from the half-maximum width, then iterate the window to a fixed point. The moments
     # use the signed shear rate: clipping noise at zero would add only positive weight in the
     # tails and inflate the variance (measured: +6 % in delta at noise 0.0015 on 0.5 mm rings).
-    above = np.nonzero(s >= 0.5 * s[k])[0]
-    sigma = max(0.5 * (grid[above[-1]] - grid[above[0]]) / 1.1774, dr)
+    # The half-maximum width: the contiguous run of the smoothed s around its peak (any point
+    # above half anywhere, e.g. one noisy ring far off, made the window span the whole profile
+    # and let signed tail noise drive the variance negative).
+    half = s0 >= 0.5 * s0[k]
+    a = k
+    while a > 0 and half[a - 1]:
+        a -= 1
+    b = k
+    while b < s0.size - 1 and half[b + 1]:
+        b += 1
+    sigma = max(0.5 * (grid[b] - grid[a] + dr) / 1.1774, dr)
     centre = float(grid[k])
     lo, hi = grid[0], grid[-1]
     for _ in range(50):
