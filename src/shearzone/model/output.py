@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import xarray as xr
@@ -220,39 +221,11 @@ def solve_model(
     return ds
 
 
-def run_model(
-    output: str | os.PathLike[str],
-    *,
-    fill_height_mm: float = 20.0,
-    cell_radius_mm: float = 100.0,
-    split_radius_mm: float = 75.0,
-    pressure_ratio: float = 0.0,
-    grain_diameter_mm: float = 2.0,
-    mu_rel: float = 1.0,
-    wall_mu_rel: float = 1.0,
-    stencil: int | None = None,
-    edge_rule: str = "exact",
-    boundary_rule: str = "edge",
-    narrow: bool = False,
-    bands: int = 20_000,
-    burn_in: int = 1_000,
-    seed: int = 0,
-    chains: int = 4,
-    distribution: str = "uniform",
-    mu_low: float = 0.0,
-    mu_high: float = 1.0,
-    mu_mean: float = 1.0,
-    mu_std: float = 0.3,
-    mu_scale: float = 1.0,
-    mu_table: str | os.PathLike[str] | None = None,
-    renewal: str = "path",
-    engine: Engine = "numba",
-    workers: int | None = None,
-) -> Path:
+def run_model(output: str | os.PathLike[str], **options: Any) -> Path:
     """Solve the model and write ``model.nc`` (what ``shearzone model`` does).
 
-    Keyword arguments are those of :func:`solve_model`. Every parameter is validated and the
-    output folder checked before any work; an invalid one raises InputError and no file is
+    Keyword arguments are those of :func:`solve_model`. The output folder is checked and every
+    parameter validated before any work; an invalid one raises InputError and no file is
     written.
 
     Returns
@@ -265,34 +238,7 @@ def run_model(
     out = Path(output)
     if not out.parent.is_dir():
         raise InputError(f"{out}: folder {out.parent} does not exist")
-    ds = solve_model(
-        fill_height_mm=fill_height_mm,
-        cell_radius_mm=cell_radius_mm,
-        split_radius_mm=split_radius_mm,
-        pressure_ratio=pressure_ratio,
-        grain_diameter_mm=grain_diameter_mm,
-        mu_rel=mu_rel,
-        wall_mu_rel=wall_mu_rel,
-        stencil=stencil,
-        edge_rule=edge_rule,
-        boundary_rule=boundary_rule,
-        narrow=narrow,
-        bands=bands,
-        burn_in=burn_in,
-        seed=seed,
-        chains=chains,
-        distribution=distribution,
-        mu_low=mu_low,
-        mu_high=mu_high,
-        mu_mean=mu_mean,
-        mu_std=mu_std,
-        mu_scale=mu_scale,
-        mu_table=mu_table,
-        renewal=renewal,
-        engine=engine,
-        workers=workers,
-    )
-    return write_netcdf_atomic(ds, out)
+    return write_netcdf_atomic(solve_model(**options), out)
 
 
 def read_table(path: str | os.PathLike[str]) -> tuple[tuple[float, ...], tuple[float, ...]]:

@@ -97,6 +97,31 @@ def _fit_circle(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float, np.n
     return cx, cy, r, keep
 
 
+def _outline_circle(
+    mask: np.ndarray, border: int, what: str
+) -> tuple[np.ndarray, np.ndarray, tuple[float, float, float, np.ndarray]]:
+    """Outline of a component, its points away from the frame edge, and a circle fitted to them.
+
+    Returns the outline points (x, y), the mask of those at least `border` px from the frame
+    edge, and :func:`_fit_circle` of the latter. Raises when fewer than 50 points remain: the
+    `what` (grains or surface) then reaches the frame edge all round and no wall is in view.
+    """
+    h, w = mask.shape
+    contours, _ = cv2.findContours(mask.astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    pts = np.concatenate([c.reshape(-1, 2) for c in contours]).astype(float)
+    ok = (
+        (pts[:, 0] > border)
+        & (pts[:, 0] < w - 1 - border)
+        & (pts[:, 1] > border)
+        & (pts[:, 1] < h - 1 - border)
+    )
+    if ok.sum() < 50:
+        raise CalibrationError(
+            f"the cell wall is not visible (the {what} reach the frame edge all round); {_HINT}"
+        )
+    return pts, ok, _fit_circle(pts[ok, 0], pts[ok, 1])
+
+
 def _outer_disk(img: np.ndarray) -> tuple[float, float, float]:
     """Centre and radius of the bright cell (grains and rim) against a dark surround."""
     h, w = img.shape
@@ -108,21 +133,7 @@ def _outer_disk(img: np.ndarray) -> tuple[float, float, float]:
     if n < 2:
         raise CalibrationError(f"no cell found in the frame; {_HINT}")
     big = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    disk = (labels == big).astype(np.uint8)
-    contours, _ = cv2.findContours(disk, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    pts = np.concatenate([c.reshape(-1, 2) for c in contours]).astype(float)
-    border = 2 * win
-    ok = (
-        (pts[:, 0] > border)
-        & (pts[:, 0] < w - 1 - border)
-        & (pts[:, 1] > border)
-        & (pts[:, 1] < h - 1 - border)
-    )
-    if ok.sum() < 50:
-        raise CalibrationError(
-            f"the cell wall is not visible (the surface reaches the frame edge all round); {_HINT}"
-        )
-    cx, cy, r, keep = _fit_circle(pts[ok, 0], pts[ok, 1])
+    pts, ok, (cx, cy, r, keep) = _outline_circle(labels == big, 2 * win, "surface")
     d = np.hypot(pts[ok, 0] - cx, pts[ok, 1] - cy) - r
     if (
         not (0.1 * min(h, w) < r < 2 * max(h, w))
@@ -392,21 +403,7 @@ def _texture_disk(tex: np.ndarray) -> tuple[float, float, float]:
     if lab.size == 0:
         raise CalibrationError(f"no textured grain surface at the frame centre; {_HINT}")
     big = int(np.bincount(lab).argmax())
-    disk = (labels == big).astype(np.uint8)
-    contours, _ = cv2.findContours(disk, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
-    pts = np.concatenate([c.reshape(-1, 2) for c in contours]).astype(float)
-    border = 3 * k
-    ok = (
-        (pts[:, 0] > border)
-        & (pts[:, 0] < w - 1 - border)
-        & (pts[:, 1] > border)
-        & (pts[:, 1] < h - 1 - border)
-    )
-    if ok.sum() < 50:
-        raise CalibrationError(
-            f"the cell wall is not visible (the grains reach the frame edge all round); {_HINT}"
-        )
-    cx, cy, r, keep = _fit_circle(pts[ok, 0], pts[ok, 1])
+    _, _, (cx, cy, r, keep) = _outline_circle(labels == big, 3 * k, "grains")
     if not (0.1 * min(h, w) < r < 2 * max(h, w)) or keep.sum() < 50:
         raise CalibrationError(f"no circular edge of the grain surface found; {_HINT}")
     return cx, cy, r
