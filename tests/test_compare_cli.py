@@ -126,3 +126,27 @@ def test_model_inputs_get_the_mu_rel_figure(tmp_path, capsys):
     assert [r["mu_rel"] for r in rows] == [0.1, 0.3, 1.0]
     assert (figs / "zone_vs_mu_rel.png").stat().st_size > 1000
     assert not (figs / "zone_vs_grain_diameter_mm.png").exists()  # d did not vary
+
+
+def test_trend_lines_never_double_back():
+    """Two profiles at one (H, P) (a rough and a smooth bottom) are two lines, not a zigzag."""
+    from shearzone.compare.figures import plot_zone_trends
+
+    def row(h, rs):
+        return {
+            "fill_height_mm": h,
+            "pressure_ratio": 0.0,
+            "R_s_mm": rs,
+            "delta_mm": 8.0,
+            "R_s_mm_erf": rs,
+            "delta_mm_erf": 8.0,
+        }
+
+    rows = [row(15.0, 73.0), row(20.0, 72.0), row(20.0, 60.0), row(25.0, 70.0)]
+    ax = plot_zone_trends(rows).axes[0]
+    xs = [tuple(line.get_xdata()) for line in ax.get_lines() if line.get_linestyle() == "-"]
+    assert all(list(x) == sorted(set(x)) for x in xs)  # each line strictly increasing in H
+    assert sorted(len(x) for x in xs) == [1, 3]
+    labelled = [dict(r, series=s) for r, s in zip(rows, ["a", "a", "b", "a"], strict=True)]
+    names = [t.get_text() for t in plot_zone_trends(labelled).axes[0].get_legend().get_texts()]
+    assert names[0].startswith("a, P/P0=0") and any(n.startswith("b, ") for n in names)

@@ -164,6 +164,7 @@ def run_demo(
             [tmp / "piv" / f"{e.name}.nc" for e in experiments],
             models=models,
             figures_dir=tmp / "figures",
+            series=["rough" if e.amplitude == 1.0 else "smooth" for e in experiments],
         )
         for row, e in zip(rows, experiments, strict=True):
             t = truth[e.name]

@@ -123,29 +123,42 @@ def plot_profiles(
     return fig
 
 
-def _by_pressure(
+def _series(
     rows: Sequence[Mapping[str, Any]], split_radius_mm: float
-) -> list[tuple[float, list[Mapping[str, Any]], np.ndarray]]:
-    """Rows grouped by pressure ratio, each group sorted by H, with its H/R_c values."""
-    by_p: dict[float, list[Mapping[str, Any]]] = {}
+) -> list[tuple[str, list[Mapping[str, Any]], np.ndarray]]:
+    """Rows grouped into lines: by ``series`` label (if any) and pressure ratio, sorted by H.
+
+    Rows without a label that repeat an (H, P) already in their group (e.g. a rough and a smooth
+    bottom at one height) start a new line in order of occurrence, so a line never doubles back.
+    Returns (legend label, rows, H/R_c) per line.
+    """
+    groups: dict[tuple[str, float, int], list[Mapping[str, Any]]] = {}
+    seen: dict[tuple[str, float], dict[float, int]] = {}
     for row in rows:
-        by_p.setdefault(round(float(row.get("pressure_ratio", 0.0) or 0.0), 3), []).append(row)
+        label = str(row.get("series", "") or "")
+        p = round(float(row.get("pressure_ratio", 0.0) or 0.0), 3)
+        h = round(float(row["fill_height_mm"]), 3)
+        count = seen.setdefault((label, p), {})
+        k = count.get(h, 0)
+        count[h] = k + 1
+        groups.setdefault((label, p, k), []).append(row)
     out = []
-    for p, group in sorted(by_p.items()):
+    for (label, p, k), group in sorted(groups.items()):
         group = sorted(group, key=lambda r: float(r["fill_height_mm"]))
         h = np.array([float(r["fill_height_mm"]) for r in group]) / split_radius_mm
-        out.append((p, group, h))
+        name = f"{label + ', ' if label else ''}P/P0={p:g}{f' ({k + 1})' if k else ''}"
+        out.append((name, group, h))
     return out
 
 
 def plot_zone_trends(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: float = 75.0) -> Figure:
-    """R_s/R_c and delta/R_c against H/R_c, one line per pressure ratio (the paper's Fig. 4)."""
+    """R_s/R_c and delta/R_c against H/R_c, a line per series and pressure (the paper's Fig. 4)."""
     fig = Figure(figsize=(9, 3.5))
     a1, a2 = fig.subplots(1, 2)
-    for i, (p, group, h) in enumerate(_by_pressure(rows, split_radius_mm)):
+    for i, (name, group, h) in enumerate(_series(rows, split_radius_mm)):
         for ax, key in ((a1, "R_s_mm"), (a2, "delta_mm")):
             y = np.array([float(r[key]) for r in group]) / split_radius_mm
-            ax.plot(h, y, "o-", color=f"C{i}", label=f"P/P0={p:g} (shear rate)")
+            ax.plot(h, y, "o-", color=f"C{i}", label=f"{name} (shear rate)")
             y2 = np.array([float(r[key.replace("_mm", "_mm_erf")]) for r in group])
             ax.plot(h, y2 / split_radius_mm, "s:", color=f"C{i}", mfc="none", label="erf fit")
     a1.set_ylabel(r"$R_s/R_c$")
@@ -208,10 +221,10 @@ def plot_zone_vs(
 
 
 def plot_omega0(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: float = 75.0) -> Figure:
-    """omega0/Omega against H/R_c, log axis, one line per pressure ratio (the paper's Fig. 3)."""
+    """omega0/Omega against H/R_c, log axis, a line per series and pressure (the paper's Fig. 3)."""
     fig = Figure(figsize=(5, 3.5))
     ax = fig.subplots()
-    for i, (p, group, h) in enumerate(_by_pressure(rows, split_radius_mm)):
+    for i, (name, group, h) in enumerate(_series(rows, split_radius_mm)):
         y = np.array([float(r["omega0_norm"]) for r in group])
         e = np.array([float(r.get("omega0_norm_err", math.nan)) for r in group])
         pos = y > 0
@@ -221,7 +234,7 @@ def plot_omega0(rows: Sequence[Mapping[str, Any]], *, split_radius_mm: float = 7
             yerr=np.where(np.isfinite(e), e, 0)[pos],
             fmt="o-",
             color=f"C{i}",
-            label=f"P/P0={p:g}",
+            label=name,
         )
     ax.set_yscale("log")
     ax.set_xlabel(r"$H/R_c$")

@@ -42,6 +42,7 @@ def run_compare(
     models: Sequence[str | os.PathLike[str]] = (),
     figures_dir: str | os.PathLike[str] | None = None,
     table: str | os.PathLike[str] | None = None,
+    series: Sequence[str] | None = None,
 ) -> list[dict[str, Any]]:
     """Extract R_s, delta, omega0 from each profile and fit mu_rel against the model profiles.
 
@@ -58,6 +59,10 @@ def run_compare(
         ``zone_vs_mu_rel.png`` / ``zone_vs_grain_diameter_mm.png`` (the paper's Figs. 5, 6).
     table : path-like, optional
         CSV file for the rows.
+    series : sequence of str, optional
+        A label per profile (e.g. "rough", "smooth"): rows with the same label and pressure
+        ratio form one line in the trend figures, and the label goes into the row as
+        ``series``.
 
     Returns
     -------
@@ -68,10 +73,15 @@ def run_compare(
         raise InputError("no profile given: name one or more piv.nc files")
     measured = [load_profile(p) for p in profiles]
     model_ds = [load_profile(m) for m in models]
+    if series is not None and len(series) != len(profiles):
+        raise InputError(f"{len(series)} series labels for {len(profiles)} profiles")
     rows = [
         zone_summary(ds, models=model_ds, source=str(p))
         for ds, p in zip(measured, profiles, strict=True)
     ]
+    if series is not None:
+        for row, label in zip(rows, series, strict=True):
+            row["series"] = label
     if figures_dir is not None:
         out = Path(figures_dir)
         out.mkdir(parents=True, exist_ok=True)
