@@ -13,8 +13,18 @@ bands meet the surface) within 0.5 mm, each beyond twice the combined statistica
 (errors from the integrated autocorrelation time). Baseline: the next finer setting, run in
 the same process.
 
+Question 2 (the refinement at small d), written before its runs (2026-12-18): is it the lattice
+spacing d / m, not m itself, that convergence needs? Hypothesis: the default (2, 3) converges at
+d = 2 mm with a spacing of 1 mm; if spacing is what matters, (1, 3) at d = 0.5 mm (spacing 0.5 mm)
+converges against (2, 3) there. Test: ``--grain-mm 0.5 --ladder "1,3;2,3"`` on the three cases
+(1, 3) failed at d = 2 mm (H/R_c, P/P0, mu_rel = 0.27, 1, 0.3; 0.5, 0, 0.3; 0.1, 1, 0.05) and the
+no-slip cases at P = 0 (0.1, 0.27, 0.5 x mu_rel = 1), same criterion. Decision rule: only if all
+six pass, the default refine becomes the coarsest m with d / m <= 1 mm (m = 1 at d <= 1 mm);
+otherwise the default stays m = 2 and a d = 0.5 mm profile costs what it costs.
+
 Usage: ``python bench/bench_model_convergence.py [--reading literal|selected|k,radius]
-[--quick]``; writes ``bench/results/model_convergence_<reading>.json`` and a Markdown table.
+[--grain-mm D] [--quick]``; writes ``bench/results/model_convergence_<reading>.json`` and a
+Markdown table.
 """
 
 from __future__ import annotations
@@ -69,6 +79,7 @@ def main(quick: bool = False, argv: list[str] | None = None) -> str:
     ap.add_argument("--field", default="smooth", choices=("smooth", "grain", "site"))
     ap.add_argument("--ladder", default="2,3;3,3", help="settings m,K;m,K;...")
     ap.add_argument("--cases", default=None, help="only H/R_c,P/P0,mu_rel;... cases")
+    ap.add_argument("--grain-mm", type=float, default=2.0, help="grain diameter d (mm)")
     args = ap.parse_args(argv if argv is not None else [])
     args.quick = args.quick or quick
     ladder = tuple(tuple(int(v) for v in s.split(",")) for s in args.ladder.split(";"))
@@ -84,7 +95,19 @@ def main(quick: bool = False, argv: list[str] | None = None) -> str:
                 if only is not None and (h, p, mu) not in only:
                     continue
                 stats = [
-                    solve(params_for(h, p, mu, m, k, strength_field=args.field), reading, bands)
+                    solve(
+                        params_for(
+                            h,
+                            p,
+                            mu,
+                            m,
+                            k,
+                            strength_field=args.field,
+                            grain_diameter_mm=args.grain_mm,
+                        ),
+                        reading,
+                        bands,
+                    )
                     for m, k in ladder
                 ]
                 row = {"H/R_c": h, "P/P0": p, "mu_rel": mu}
@@ -108,8 +131,13 @@ def main(quick: bool = False, argv: list[str] | None = None) -> str:
                     flush=True,
                 )
     name = f"{args.reading.replace(',', '_')}_{args.field}"
+    if args.grain_mm != 2.0:
+        name += f"_d{args.grain_mm:g}"
     save(f"model_convergence_{name}", rows)
-    out = [f"## Convergence in (m, K), {args.field} field, {reading.name}, {bands} bands\n"]
+    out = [
+        f"## Convergence in (m, K), {args.field} field, {reading.name}, d = {args.grain_mm:g} mm,"
+        f" {bands} bands\n"
+    ]
     out.append(markdown([{k: v for k, v in r.items() if k != "detail"} for r in rows]))
     for lo in range(len(ladder) - 1):
         m, k = ladder[lo]
