@@ -21,6 +21,11 @@ converges against (2, 3) there. Test: ``--grain-mm 0.5 --ladder "1,3;2,3"`` on t
 no-slip cases at P = 0 (0.1, 0.27, 0.5 x mu_rel = 1), same criterion. Decision rule: only if all
 six pass, the default refine becomes the coarsest m with d / m <= 1 mm (m = 1 at d <= 1 mm);
 otherwise the default stays m = 2 and a d = 0.5 mm profile costs what it costs.
+Amendment after the first run (all six passed) and before the second: two partial-slip rows
+passed only within statistical errors of 0.01-0.03 while their point estimates missed the
+tolerance (omega0 0.838 against 0.935; 0.029 against 0.049), the pattern (1, 3) showed at
+d = 2 mm. A pass that is only a lack of power decides nothing, so those two rows are rerun with
+four times the bands (``--bands-factor 4``) and the decision uses the rerun.
 
 Usage: ``python bench/bench_model_convergence.py [--reading literal|selected|k,radius]
 [--grain-mm D] [--quick]``; writes ``bench/results/model_convergence_<reading>.json`` and a
@@ -80,6 +85,7 @@ def main(quick: bool = False, argv: list[str] | None = None) -> str:
     ap.add_argument("--ladder", default="2,3;3,3", help="settings m,K;m,K;...")
     ap.add_argument("--cases", default=None, help="only H/R_c,P/P0,mu_rel;... cases")
     ap.add_argument("--grain-mm", type=float, default=2.0, help="grain diameter d (mm)")
+    ap.add_argument("--bands-factor", type=float, default=1.0, help="times the usual bands")
     args = ap.parse_args(argv if argv is not None else [])
     args.quick = args.quick or quick
     ladder = tuple(tuple(int(v) for v in s.split(",")) for s in args.ladder.split(";"))
@@ -87,7 +93,7 @@ def main(quick: bool = False, argv: list[str] | None = None) -> str:
     if args.cases:
         only = {tuple(float(v) for v in c.split(",")) for c in args.cases.split(";")}
     reading = reading_from(args.reading)
-    bands = bands_for(reading) // (3 if args.quick else 1)
+    bands = int(bands_for(reading) * args.bands_factor) // (3 if args.quick else 1)
     rows = []
     for h in H_RATIOS:
         for p in PRESSURES:
@@ -133,6 +139,8 @@ def main(quick: bool = False, argv: list[str] | None = None) -> str:
     name = f"{args.reading.replace(',', '_')}_{args.field}"
     if args.grain_mm != 2.0:
         name += f"_d{args.grain_mm:g}"
+    if args.bands_factor != 1.0:
+        name += f"_x{args.bands_factor:g}"
     save(f"model_convergence_{name}", rows)
     out = [
         f"## Convergence in (m, K), {args.field} field, {reading.name}, d = {args.grain_mm:g} mm,"
