@@ -223,3 +223,30 @@ def test_scale_error_term_matches_a_shifted_profile() -> None:
     zone = (r > 50) & (r < 70)
     np.testing.assert_allclose(got[zone], want[zone], rtol=0.1)
     assert np.all(got[r < 30] < 1e-6)  # no slope, no error: angles do not depend on the scale
+
+
+# --- a given scale is checked against the wall ----------------------------------------------
+
+
+@pytest.mark.parametrize("off", [0.0, 0.015])
+def test_given_scale_is_checked_against_the_wall(ordered: Path, off: float) -> None:
+    """A given scale a fraction `off` wrong moves every ring by that fraction of its radius.
+    At 400 px the wall's radius is good to about 0.25 % (its traced edge's 0.4 px bias over
+    R = 180 px), so a scale 1.5 % off (under the 2 % refusal) must be reported, carried into
+    omega_err and keep the rings honest; the true scale must pass quietly."""
+    truth = xr.open_dataset(ordered / "truth.nc")
+    scale = float(truth.mm_per_px) * (1 + off)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds = run_piv(ordered, progress=False, mm_per_px=scale)
+    said = [str(w.message) for w in caught if "given scale" in str(w.message)]
+    rel, err = ds.attrs["scale_check_rel"], ds.attrs["scale_check_rel_err"]
+    # the wall under the given scale reads (1 + off) R, within its own error
+    assert abs(rel - off) <= 3 * err
+    if off:
+        assert len(said) == 1 and f"{100 * rel:+.2f} %" in said[0]
+        assert ds.attrs["calibration_scale_rel_err"] >= 0.9 * off
+    else:
+        assert not said
+        assert ds.attrs["calibration_scale_rel_err"] == 0.0
+    assert _beyond_3_sigma(ds, ordered) <= 0.05

@@ -47,12 +47,46 @@ WALL_EDGE_BIAS_PX = 0.4
 FLOW_AXIS_BIAS_PX = 0.25
 
 
-def _calibration_errors(cal: Calibration, centre: dict[str, Any]) -> tuple[float, float]:
-    """Standard errors of the scale (relative) and of each axis component (px) of `cal`."""
+def _wall_radius_rel_err(cal: Calibration) -> float:
+    """Relative standard error of the wall's radius (fit scatter and edge bias); NaN when the
+    wall was not measured."""
+    if cal.n_edge_points <= 0 or not np.isfinite(cal.wall_radius_px):
+        return float("nan")
+    sd_r = float(np.hypot(cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points), WALL_EDGE_BIAS_PX))
+    return sd_r / cal.wall_radius_px
+
+
+def given_scale_check(cal: Calibration, cell_radius_mm: float) -> tuple[float, float]:
+    """How far a given scale puts the wall seen in the image from ``cell_radius_mm``.
+
+    Returns ``(rel, rel_err)``: ``R_px * mm_per_px / cell_radius_mm - 1`` and the wall's own
+    relative error; NaN when the scale was not given or the wall was not seen. A given scale
+    0.3 % off moves every ring by 0.3 % of its radius, which inside the shear zone is a few
+    1e-3 of omega: more than the statistical errors, and invisible to them (issue 9).
+    """
+    if cal.scale_source != "given":
+        return float("nan"), float("nan")
+    err = _wall_radius_rel_err(cal)
+    if not np.isfinite(err):
+        return float("nan"), float("nan")
+    return float(cal.wall_radius_px * cal.mm_per_px / cell_radius_mm - 1.0), err
+
+
+def _calibration_errors(
+    cal: Calibration, centre: dict[str, Any], cell_radius_mm: float
+) -> tuple[float, float]:
+    """Standard errors of the scale (relative) and of each axis component (px) of `cal`.
+
+    A given scale is taken as exact unless the wall seen in the image denies it beyond three
+    of its standard errors; then the disagreement itself is the scale's error."""
     scale = 0.0
-    if cal.scale_source == "wall" and cal.n_edge_points > 0:
-        sd_r = float(np.hypot(cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points), WALL_EDGE_BIAS_PX))
-        scale = sd_r / cal.wall_radius_px
+    if cal.scale_source == "wall":
+        scale = _wall_radius_rel_err(cal)
+        scale = 0.0 if not np.isfinite(scale) else scale
+    else:
+        rel, rel_err = given_scale_check(cal, cell_radius_mm)
+        if np.isfinite(rel) and abs(rel) > 3.0 * rel_err:
+            scale = float(np.hypot(rel, rel_err))
     axis = 0.0
     if cal.center_source.endswith("+flow"):
         axis = float(np.hypot(centre.get("center_check_err_px", 0.0), FLOW_AXIS_BIAS_PX))
@@ -225,7 +259,18 @@ def run_piv(
         "omega0_radius_mm": float(params.omega0_radius_mm),
         **centre_attrs,
     }
-    scale_err, axis_err = _calibration_errors(cal, centre_attrs)
+    rel, rel_err = given_scale_check(cal, exp.cell_radius_mm)
+    if np.isfinite(rel):
+        attrs.update(scale_check_rel=rel, scale_check_rel_err=rel_err)
+        if abs(rel) > 3.0 * rel_err:
+            warnings.warn(
+                f"the given scale puts the wall seen in the image at "
+                f"{cal.wall_radius_px * cal.mm_per_px:.3f} mm, {100 * rel:+.2f} % off the cell "
+                f"radius {exp.cell_radius_mm:g} mm (its error: {100 * rel_err:.2f} %); keeping "
+                "the given scale, with that disagreement in omega_err",
+                stacklevel=2,
+            )
+    scale_err, axis_err = _calibration_errors(cal, centre_attrs, exp.cell_radius_mm)
     attrs.update(calibration_scale_rel_err=scale_err, calibration_axis_err_px=axis_err)
     ds = measure_profile(
         frames,
