@@ -3,7 +3,8 @@
 - :mod:`._basic`: one-panel-per-profile and trend charts (``profiles.png`` and friends) and
   :func:`save_figure`.
 - :mod:`.paper`: the paper's figure set, one figure per file in PNG and PDF
-  (:func:`write_paper_figures`).
+  (:func:`write_paper_figures`), drawn by :mod:`.profiles` (Figs. 1b, 2), :mod:`.trends`
+  (Figs. 3, 4) and :mod:`.model` (Figs. 5, 6, model_field) on the runs of :mod:`._runs`.
 
 Figures are built with matplotlib's object API, never pyplot, so no display, backend switch or
 global figure state is involved.
