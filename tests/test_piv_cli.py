@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import shutil
+import warnings
 from pathlib import Path
 
 import cv2
@@ -229,12 +230,16 @@ def test_given_axis_far_from_the_wall(video400: Path, tmp_path: Path, capsys) ->
 
 
 def test_correct_given_calibration_is_accepted(video400: Path, tmp_path: Path) -> None:
-    # just inside the tolerances (1 px, 1 % of scale off the truth) the wall accepts them; the
-    # flow then finds the axis 1 px off and moves it, saying so
+    # just inside the refusal tolerances (1 px, 1 % of scale off the truth) the wall accepts
+    # them; the flow then finds the axis 1 px off and moves it, and the wall reports the scale
+    # (1 % is beyond three of its errors at 400 px), each saying so
     out = tmp_path / "o.nc"
     argv = ["piv", str(video400), "-o", str(out), "--quiet", "--center-px", "200.5", "199.5"]
-    with pytest.warns(UserWarning, match="given axis"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         assert main([*argv, "--mm-per-px", str(1.01 * SCALE400)]) == 0
+    said = " | ".join(str(w.message) for w in caught)
+    assert "given axis" in said and "given scale" in said
     ds = xr.open_dataset(out)
     assert ds.attrs["scale_source"] == "given"
     assert ds.attrs["center_source"] == "given+flow"
