@@ -150,13 +150,36 @@ def test_ring_spectra_layout(rng: np.random.Generator) -> None:
     )
 
 
-def test_prefilter_chosen_by_grain_size() -> None:
+def test_prefilter_chosen_by_grain_size_without_a_spectrum() -> None:
     from shearzone.piv import PivParams
 
     p = PivParams()
     assert p.prefilter_for(5.0) == pytest.approx(0.9)  # 5-7 px grains: pixel locking
     assert p.prefilter_for(9.0) == 0.0  # our 1000 px footage: unchanged
     assert PivParams(prefilter_sigma_px=0.0).prefilter_for(5.0) == 0.0
+
+
+def test_prefilter_chosen_from_the_measured_spectrum(rng) -> None:
+    import cv2
+
+    from shearzone.piv import PivParams
+    from shearzone.piv.spectrum import measure_texture_spectrum
+
+    p = PivParams()
+    spots = np.zeros((300, 300))
+    pts = rng.integers(0, 300, (2, 2000))
+    spots[pts[0], pts[1]] = 1.0
+    # soft blobs (sigma 3 px): nothing under 4 px wavelength, so no prefilter whatever the
+    # nominal grain size says
+    soft = measure_texture_spectrum(cv2.GaussianBlur(spots, (0, 0), 3.0), (150, 150), radius_px=500)
+    assert p.prefilter_for(5.0, soft) == 0.0
+    # hard-edged blobs (sigma 0.5 px): much power under 4 px, so a prefilter even for a nominal
+    # 20 px grain; a sigma given by the user wins
+    sharp = measure_texture_spectrum(
+        cv2.GaussianBlur(spots, (0, 0), 0.5), (150, 150), radius_px=500
+    )
+    assert 0.6 <= p.prefilter_for(20.0, sharp) <= 0.9
+    assert PivParams(prefilter_sigma_px=0.2).prefilter_for(20.0, sharp) == 0.2
 
 
 def test_texture_error_grows_for_small_grains() -> None:

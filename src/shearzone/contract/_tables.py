@@ -155,6 +155,27 @@ PIV = FileContract(
         Attribute(
             "rotation_sense_on_screen", "text", "ccw or cw, as the frames are displayed", "text"
         ),
+        Attribute(
+            "texture_scale_px",
+            "px",
+            "texture scale: twice the autocorrelation half-width at half maximum",
+            "positive",
+            False,
+        ),
+        Attribute(
+            "texture_high_frequency_fraction",
+            "1",
+            "fraction of the texture's power at wavelengths under 4 px",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "prefilter_sigma_used_px",
+            "px",
+            "Gaussian prefilter applied before the polar sampling (0: none)",
+            "nonneg",
+            False,
+        ),
     ),
 )
 

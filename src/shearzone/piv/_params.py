@@ -10,6 +10,8 @@ from typing import Any
 from shearzone.contract import OMEGA0_RADIUS_MM
 from shearzone.errors import InputError
 
+from .spectrum import TextureSpectrum, prefilter_from_spectrum
+
 
 def _check(cond: bool, msg: str) -> None:
     if not cond:
@@ -45,13 +47,26 @@ class PivParams:
         long, where the unwrapping is not the bottleneck of accuracy per second); bicubic is
         biased towards zero shift and kept only for comparison.
     prefilter_sigma_px : float or None
-        Gaussian prefilter of each frame before the polar sampling (px). None (auto): 0.9 px
-        when a grain is under ``prefilter_below_grain_px`` pixels across, else none. Grains of
-        5-7 px carry texture near the Nyquist limit, which bilinear sampling locks to the pixel
-        grid (measured on independent footage at 0.3-0.4 mm/px: rigid region 1.3e-3 low,
-        omega0 1.3 % low; with the prefilter 6e-4 and 0.1 %).
+        Gaussian prefilter of each frame before the polar sampling (px); a value given is used
+        as it is. None (auto): chosen from the texture's power spectrum, measured on the first
+        calibration frames (:mod:`shearzone.piv.spectrum`): the smallest sigma (0, or 0.6 to
+        0.9 px) that leaves at most `prefilter_max_high_frequency` of the texture's power at
+        wavelengths under 4 px. That is the content bilinear sampling misreads, locked to the
+        pixel grid, and it lies beyond the band used (`min_wavelength_px`), so filtering it
+        costs no signal. The nominal grain size does not tell how much of it there is: grains
+        of 5-7 px carry it (independent footage at 0.3-0.4 mm/px: rigid region 1.3e-3 low,
+        omega0 1.3 % low; with the prefilter 6e-4 and 0.1 %), and so does a sharp real
+        photograph with 10 px grains (issue 9: gravel on a smooth bottom read 1-2 % low at
+        3-10 mm, 3 sigma, with none; ``tests/test_piv_photos.py``), while smooth spheres of
+        10 px do not.
+    prefilter_max_high_frequency : float
+        Largest fraction (0..1) of the texture's power at wavelengths under 4 px left after the
+        automatic prefilter. Measured fractions with no prefilter: smooth synthetic spheres
+        0.004-0.014 at 7-20 px, 0.06 at 5 px, 0.25 at 4.5 px; independent footage 0.02-0.05 at
+        5-9 px; the gravel photograph 0.047 at 10 px grains, grass 0.12 (``spectrum.py``).
     prefilter_below_grain_px : float
-        Grain size (px) under which the automatic prefilter is used.
+        Grain size (px) under which a 0.9 px prefilter is used when the spectrum cannot be
+        measured (no 32 px square about the axis inside the frame and the cell).
     max_wavelength_mm : float
         Longest texture wavelength used (mm along the ring). Longer ones carry illumination,
         vignetting and glare, which do not move with the grains.
@@ -124,6 +139,7 @@ class PivParams:
     min_wavelength_px: float = 5.0
     interpolation: str = "linear"
     prefilter_sigma_px: float | None = None
+    prefilter_max_high_frequency: float = 0.005
     prefilter_below_grain_px: float = 8.0
     max_wavelength_mm: float = 12.0
     max_lag_frames: int | None = None
@@ -178,6 +194,11 @@ class PivParams:
                 and 0 <= self.prefilter_sigma_px <= 5,
                 f"prefilter_sigma_px must be in [0, 5], got {self.prefilter_sigma_px!r}",
             )
+        _check(
+            0 < self.prefilter_max_high_frequency < 1,
+            "prefilter_max_high_frequency must be in (0, 1), got "
+            f"{self.prefilter_max_high_frequency!r}",
+        )
         pos("prefilter_below_grain_px")
         pos("texture_error_grain_px")
         if self.max_lag_frames is not None:
@@ -214,10 +235,13 @@ class PivParams:
             "omega0_taper_mm must be >= 0 and below twice omega0_radius_mm",
         )
 
-    def prefilter_for(self, grain_px: float) -> float:
-        """The prefilter sigma (px) used for grains `grain_px` pixels across."""
+    def prefilter_for(self, grain_px: float, spectrum: TextureSpectrum | None = None) -> float:
+        """The prefilter sigma (px): the one given, else from the measured `spectrum`, else
+        (no spectrum) 0.9 px for grains under `prefilter_below_grain_px` pixels."""
         if self.prefilter_sigma_px is not None:
             return float(self.prefilter_sigma_px)
+        if spectrum is not None:
+            return prefilter_from_spectrum(spectrum, self.prefilter_max_high_frequency)
         return 0.9 if grain_px < self.prefilter_below_grain_px else 0.0
 
     def texture_error_for(self, grain_px: float) -> float:

@@ -33,6 +33,7 @@ from .dataset import piv_dataset
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
 from .rings import RingProfile, measure_rings, rotation_sense
+from .spectrum import TextureSpectrum, texture_spectrum_or_none
 from .uncertainty import ring_errors
 
 __all__ = ["measure_profile"]
@@ -53,6 +54,7 @@ def measure_profile(
     progress: bool | None = None,
     scale_rel_err: float = 0.0,
     axis_err_px: float = 0.0,
+    spectrum: TextureSpectrum | None = None,
 ) -> xr.Dataset:
     """Measure omega(r) and omega0 from a sequence of grey frames with a known axis and scale.
 
@@ -84,6 +86,14 @@ def measure_profile(
         Standard error of `mm_per_px`, relative (1): carried into ``omega_err``.
     axis_err_px : float
         Standard error of each component of `center_px` (px): carried into ``omega_err``.
+    spectrum : TextureSpectrum, optional
+        The texture's power spectrum (:func:`~shearzone.piv.spectrum.measure_texture_spectrum`);
+        default: measured on the first frame. It sets the prefilter (unless
+        ``params.prefilter_sigma_px`` is given) and the grain size in px of the texture error
+        (the grain size that its texture scale corresponds to); it is recorded in the
+        attributes ``texture_scale_px`` and ``texture_high_frequency_fraction`` (absent when
+        the frame holds no square about the axis to measure it on), and the prefilter used in
+        ``prefilter_sigma_used_px``.
 
     Returns
     -------
@@ -99,6 +109,17 @@ def measure_profile(
     shape = (int(first.shape[0]), int(first.shape[1]))
     r_max = p.r_max_mm if p.r_max_mm is not None else cell_radius_mm - p.wall_margin_mm
     edges = ring_edges(r_max, p.ring_width_mm)
+    if spectrum is None:
+        spectrum = texture_spectrum_or_none(first, center_px, cell_radius_mm / mm_per_px)
+    nominal_px = grain_diameter_mm / mm_per_px
+    sigma = p.prefilter_for(nominal_px, spectrum)
+    # the texture error grows for fine texture (class notes of PivParams): the grain size in px
+    # that the measured texture scale corresponds to, not the nominal one, says how fine it is
+    grain_px = spectrum.grain_px if spectrum is not None else nominal_px
+    attrs = {**(attrs or {}), "prefilter_sigma_used_px": float(sigma)}
+    if spectrum is not None:
+        attrs["texture_scale_px"] = float(spectrum.scale_px)
+        attrs["texture_high_frequency_fraction"] = float(spectrum.high_frequency_fraction)
     grid = polar_grid(
         center_px,
         mm_per_px,
@@ -107,7 +128,7 @@ def measure_profile(
         sample_spacing_px=p.sample_spacing_px,
         row_spacing_px=p.row_spacing_px,
         interpolation=p.interpolation,
-        prefilter_sigma_px=p.prefilter_for(grain_diameter_mm / mm_per_px),
+        prefilter_sigma_px=sigma,
         min_wavelength_px=p.min_wavelength_px,
     )
     if hasattr(frames, "iter_frames"):
@@ -123,7 +144,6 @@ def measure_profile(
     _report(rings)
     sense = rotation_sense(rings.omega_img, rings.omega_err, rings.valid)
     omega = sense * rings.omega_img
-    grain_px = grain_diameter_mm / mm_per_px
     errors = ring_errors(
         edges,
         omega,

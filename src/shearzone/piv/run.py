@@ -21,6 +21,7 @@ from .centre import check_center
 from .frames import FrameSequence, video_fps
 from .order import check_order
 from .profile import measure_profile
+from .spectrum import texture_spectrum_or_none
 
 __all__ = ["run_piv"]
 
@@ -157,19 +158,25 @@ def run_piv(
             f"{src}: {len(frames)} frame(s) selected; at least {MIN_FRAMES} are needed "
             "(two pairs at lag 1, one for each of the two blocks that give omega_err)"
         )
+    cal_frames = _calibration_frames(frames)
     cal = calibrate(
-        _calibration_frames(frames),
+        cal_frames,
         cell_radius_mm=exp.cell_radius_mm,
         center_px=exp.center_px,
         mm_per_px=exp.mm_per_px,
     )
     grain_px = exp.grain_diameter_mm / cal.mm_per_px
+    # the texture's spectrum on the first two calibration frames (the first, and one a quarter
+    # into the video) sets the prefilter of the order check and of the measurement
+    spectrum = texture_spectrum_or_none(
+        cal_frames[:2], cal.center_px, exp.cell_radius_mm / cal.mm_per_px
+    )
     check_order(
         frames,
         cal.center_px,
         cal.mm_per_px,
         cell_radius_mm=exp.cell_radius_mm,
-        prefilter_sigma_px=params.prefilter_for(grain_px),
+        prefilter_sigma_px=params.prefilter_for(grain_px, spectrum),
     )
     center = cal.center_px
     centre_attrs: dict[str, Any] = {}
@@ -241,6 +248,7 @@ def run_piv(
         progress=progress,
         scale_rel_err=scale_err,
         axis_err_px=axis_err,
+        spectrum=spectrum,
     )
     if output is not None:
         write_netcdf_atomic(ds, output, kind="piv")
