@@ -18,11 +18,14 @@ lint: $(STAMP)
 	$(PY) -m ruff check src tests bench
 	$(PY) -m ruff format --check src tests bench
 
+# the suite runs on every core (pytest-xdist); NPROC=1 runs it in one process
+NPROC ?= auto
+
 test: $(STAMP) lint
-	$(PY) -m pytest
+	$(PY) -m pytest -n $(NPROC)
 
 test-fast: $(STAMP)
-	$(PY) -m pytest -m "not slow"
+	$(PY) -m pytest -n $(NPROC) -m "not slow"
 
 demo: $(STAMP)
 	$(VENV)/bin/shearzone demo demo_out --force
