@@ -104,7 +104,7 @@ def solve(params: ModelParameters, reading: Reading, bands: int, *, seed: int = 
 
 
 def params_for(
-    h_ratio: float, pressure_ratio: float, mu_rel: float, refine: int, stencil: int, **kw
+    h_ratio: float, pressure_ratio: float, mu_rel: float, refine: int | None, stencil: int, **kw
 ) -> ModelParameters:
     """The paper's cell (R = 100, R_c = 75 mm, d = 2 mm unless given) at H = h_ratio R_c."""
     base = ModelParameters(

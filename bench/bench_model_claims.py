@@ -25,9 +25,11 @@ from _model_cases import RC_MM, params_for, solve
 from _timing import markdown, save
 from bench_model_convergence import reading_from
 
-from shearzone.model.params import DEFAULT_REFINE, DEFAULT_STENCIL
+from shearzone.model.params import DEFAULT_STENCIL, MAX_SPACING_MM
 
-M, K = DEFAULT_REFINE, DEFAULT_STENCIL
+# the default numerics: m from the grain size (spacing d / m <= MAX_SPACING_MM), stencil K
+M, K = None, DEFAULT_STENCIL
+M_LABEL = f"d/m <= {MAX_SPACING_MM:g} mm"
 
 
 def run(reading, bands, h, p=0.0, mu=1.0, **kw):
@@ -193,12 +195,12 @@ def main(quick: bool = False, argv: list[str] | None = None) -> str:
           f"omega0 = 0.03 at mu_rel = {m_star:.3f}", yn(0.05 <= m_star <= 0.1,
                                                         0.025 <= m_star <= 0.2))  # fmt: skip
     name = args.reading.replace(",", "_")
-    save(f"model_claims_{name}_m{M}K{K}", rows)
+    save(f"model_claims_{name}_K{K}", rows)
     n_y = sum(r["holds"] == "Y" for r in rows)
     n_p = sum(r["holds"] == "p" for r in rows)
     return "\n".join(
         [
-            f"## Claims, {reading.name} ({bands} bands, (m, K) = ({M}, {K}))\n",
+            f"## Claims, {reading.name} ({bands} bands, m: {M_LABEL}, K = {K})\n",
             markdown(rows),
             f"\nholds {n_y}, partly {n_p}, fails {len(rows) - n_y - n_p} of {len(rows)}",
         ]

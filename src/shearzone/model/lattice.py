@@ -94,7 +94,7 @@ class Lattice:
     def build(cls, params: ModelParameters) -> Lattice:
         """Lay out the lattice for `params`."""
         d = params.grain_diameter_mm
-        m = params.refine
+        m = params.nodes_per_grain
         n_c = round(params.split_radius_mm / d)
         dr = params.split_radius_mm / n_c / m
         ni = round(params.cell_radius_mm / dr)
@@ -163,7 +163,7 @@ class Lattice:
         """(rows, columns) of the strength cells (grains, or the sites themselves)."""
         if not self.grains:
             return self.nh1, self.ni1
-        m = self.params.refine
+        m = self.params.nodes_per_grain
         if self.params.strength_field == "smooth":
             return self.nh // m + 1, -(-self.ni // m) + 1
         return self.nh // m, int(np.floor(self.ni / m + 0.5)) + 1
@@ -239,7 +239,7 @@ class Lattice:
         from ._geometry import grain_edge_tables, smooth_edge_tables
 
         p = self.params
-        m = p.refine
+        m = p.nodes_per_grain
         k = p.stencil
         rows, cols = self.cell_shape
         plate = p.mu_rel if p.boundary_rule == "edge" else 1.0

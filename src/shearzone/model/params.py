@@ -23,12 +23,26 @@ DEFAULT_STENCIL = 3
 #: Fewest lattice sites allowed between the axis and the split.
 MIN_SITES_ACROSS_SPLIT = 10
 
-#: Default lattice refinement m (path-lattice nodes per grain along r and h) of the grain fields,
-#: from ``bench/bench_model_convergence.py`` (smooth field, calibrated reading, K = 3): m = 1
-#: misses the partial-slip omega0 by 20-50 % against m = 3 (0.60 / 0.75 at H = 0.27 R_c, P = P0,
-#: mu_rel = 0.3; 0.18 / 0.28 at H = 0.5 R_c, P = 0); m = 2 is within the criterion of m = 3 and
-#: m = 3 of (m, K) = (5, 5) there (0.675 / 0.754 / 0.795; 0.274 / 0.278 / 0.292).
-DEFAULT_REFINE = 2
+#: Largest path-lattice spacing d / m the default refinement allows (mm), from
+#: ``bench/bench_model_convergence.py`` (smooth field, calibrated reading, K = 3, the paper's cell
+#: R_c = 75 mm): at d = 2 mm, m = 1 (spacing 2 mm) misses the partial-slip omega0 by 20-50 %
+#: against m = 3 (0.60 / 0.75 at H = 0.27 R_c, P = P0, mu_rel = 0.3; 0.18 / 0.28 at H = 0.5 R_c,
+#: P = 0); m = 2 (1 mm) is within the criterion of m = 3, and m = 3 of (m, K) = (5, 5) there
+#: (0.675 / 0.754 / 0.795; 0.274 / 0.278 / 0.292). At d = 0.5 mm, m = 1 (0.5 mm) is within the
+#: criterion of m = 2 (question 2 of that benchmark): the spacing, not m, is what converges.
+MAX_SPACING_MM = 1.0
+
+#: Largest refinement allowed.
+MAX_REFINE = 9
+
+
+def default_refine(grain_diameter_mm: float, strength_field: str = "smooth") -> int:
+    """The default refinement m: the coarsest with spacing d / m <= :data:`MAX_SPACING_MM`
+    (at most :data:`MAX_REFINE`); 1 for the site field, whose strengths live on the lattice."""
+    if strength_field == "site":
+        return 1
+    return int(min(MAX_REFINE, max(1, math.ceil(grain_diameter_mm / MAX_SPACING_MM - 1e-9))))
+
 
 DistributionKind = Literal["uniform", "truncnorm", "exponential", "gamma", "tabulated"]
 RenewalRule = Literal["path", "neighbours"]
@@ -258,9 +272,10 @@ class ModelParameters:
         site of spacing d, a move paying the strengths of its two end sites only (``refine``
         must be 1): long K-moves skip the sites between, so K changes the physics.
     refine : int, optional
-        m: path-lattice nodes per grain along r and along h (default: 2 for the smooth and
-        grain fields, from bench/bench_model_convergence.py; 1, the only value allowed, for
-        the site field).
+        m: path-lattice nodes per grain along r and along h (default: the coarsest with spacing
+        d / m <= 1 mm for the smooth and grain fields, :func:`default_refine`, so m = 2 at
+        d = 2 mm and m = 1 at d <= 1 mm, from bench/bench_model_convergence.py; 1, the only
+        value allowed, for the site field).
     """
 
     fill_height_mm: float = 20.25
@@ -318,17 +333,25 @@ class ModelParameters:
             raise InputError(
                 f"strength_field must be 'grain', 'smooth' or 'site', got {self.strength_field!r}"
             )
+        # None stays None: the default follows d and the field (nodes_per_grain), so that a
+        # copy with another grain size (dataclasses.replace) does not carry a stale m
         if self.refine is None:
-            default = 1 if self.strength_field == "site" else DEFAULT_REFINE
-            object.__setattr__(self, "refine", default)
+            return
         m = _positive_int("refine", self.refine)
-        if m > 9:
-            raise InputError(f"refine must be between 1 and 9, got {m}")
+        if m > MAX_REFINE:
+            raise InputError(f"refine must be between 1 and {MAX_REFINE}, got {m}")
         if self.strength_field == "site" and m != 1:
             raise InputError(
                 "refine > 1 needs strength_field 'smooth' or 'grain' (site strengths live on the "
                 "lattice itself)"
             )
+
+    @property
+    def nodes_per_grain(self) -> int:
+        """m, the path-lattice nodes per grain: `refine` if given, else :func:`default_refine`."""
+        if self.refine is None:
+            return default_refine(self.grain_diameter_mm, self.strength_field)
+        return int(self.refine)
 
     @property
     def top_load_mm(self) -> float:
@@ -337,7 +360,9 @@ class ModelParameters:
 
     def attrs(self) -> dict[str, float | int | str]:
         """The parameters as netCDF global attributes."""
-        return {k: (float(v) if isinstance(v, float) else v) for k, v in asdict(self).items()}
+        out = {k: (float(v) if isinstance(v, float) else v) for k, v in asdict(self).items()}
+        out["refine"] = self.nodes_per_grain  # the m used (netCDF has no None)
+        return out
 
 
 @dataclass(frozen=True)
