@@ -59,12 +59,16 @@ def profile_to_error(target: float = 0.01) -> dict:
 
 
 def _noisy(ds: xr.Dataset, rng: np.random.Generator, noise: float = 0.002) -> xr.Dataset:
+    """A "measured" profile: the truth model's profile on 1 mm rings plus `noise`; its stated
+    error carries the truth model's own statistical error too (a finite-band profile is itself
+    a noisy draw of the model at the true mu_rel)."""
     r = np.arange(0.5, 99.0, 1.0)
     w = np.interp(r, ds["r"].values, ds["omega_norm"].values) + rng.normal(0, noise, r.size)
+    own = np.interp(r, ds["r"].values, ds["omega_norm_err"].values)
     return xr.Dataset(
         {
             "omega_norm": ("r", w),
-            "omega_norm_err": ("r", np.full(r.size, noise)),
+            "omega_norm_err": ("r", np.hypot(noise, own)),
             "valid": ("r", np.ones(r.size, int)),
         },
         coords={"r": r},
