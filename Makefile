@@ -4,7 +4,7 @@ VENV   ?= .venv
 PY      = $(VENV)/bin/python
 STAMP   = $(VENV)/.installed-dev
 
-.PHONY: setup test test-fast lint demo bench clean
+.PHONY: setup test test-slow test-all lint demo bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
@@ -18,14 +18,19 @@ lint: $(STAMP)
 	$(PY) -m ruff check src tests bench
 	$(PY) -m ruff format --check src tests bench
 
-# the suite runs on every core (pytest-xdist); NPROC=1 runs it in one process
+# the suites run on every core (pytest-xdist); NPROC=1 runs them in one process.
+# make test: ruff and every test not marked slow (under 2 minutes here); make test-slow: the
+# tests marked slow (over about 5 s each); make test-all: both. CI runs make test, then test-slow.
 NPROC ?= auto
 
 test: $(STAMP) lint
-	$(PY) -m pytest -n $(NPROC)
-
-test-fast: $(STAMP)
 	$(PY) -m pytest -n $(NPROC) -m "not slow"
+
+test-slow: $(STAMP)
+	$(PY) -m pytest -n $(NPROC) -m slow
+
+test-all: $(STAMP) lint
+	$(PY) -m pytest -n $(NPROC)
 
 demo: $(STAMP)
 	$(VENV)/bin/shearzone demo demo_out --force

@@ -23,6 +23,7 @@ def _model(path, *, H, mu, R_s):
     return write_model(path, H=H, mu=mu, R_s=R_s)
 
 
+@pytest.mark.slow
 def test_json_table_has_contract_keys_and_values(tmp_path, capsys):
     a = _piv(tmp_path / "a.nc", H=15.0, R_s=65.0, delta=8.0)  # the models' width: R_s decides
     b = _piv(tmp_path / "b.nc", H=25.0, R_s=55.0, delta=9.0)
@@ -92,6 +93,7 @@ def test_speed_accuracy_chart_shows_failures(tmp_path):
     assert path.stat().st_size > 1000
 
 
+@pytest.mark.slow
 def test_model_inputs_get_the_mu_rel_figure(tmp_path, capsys):
     """compare on model.nc files over mu_rel draws R_s and delta against mu_rel (paper Fig. 5)."""
     paths = [

@@ -87,6 +87,7 @@ def test_invalid_rings_are_ignored():
     assert zone.R_s_mm == pytest.approx(60.0, abs=0.05)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("noise", [0.0015, 0.005])
 def test_shear_rate_zone_error_matches_scatter(noise):
     """The resampled errors must be the errors the estimator actually makes."""

@@ -198,6 +198,7 @@ def test_model_field_and_displacement_draw():
     assert quiv and float(np.max(np.hypot(quiv[0].U, quiv[0].V))) == pytest.approx(8.0, rel=0.05)
 
 
+@pytest.mark.slow
 def test_write_paper_figures_writes_each_figure_and_says_what_is_missing(tmp_path):
     # PNG only here, to keep the test cheap; the demo test checks the PDFs.
     status = write_paper_figures(tmp_path, _runs(), model_rows=_model_rows(), formats=("png",))

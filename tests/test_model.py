@@ -147,7 +147,6 @@ def test_narrow_band_matches_continuum_table(k, engine):
         assert band.surface_radius_mm / RC == pytest.approx(expected, abs=0.01), h_ratio
 
 
-@pytest.mark.slow
 @pytest.mark.parametrize("h_ratio", [0.3, 0.6])
 def test_engines_agree_on_narrow_band(h_ratio):
     a = narrow_band(fine(h_ratio, n=100, k=3), engine="numba")
@@ -196,6 +195,7 @@ def test_bottom_slide_condition(h_ratio, pressure_ratio, engine):
     assert not above.closed and np.all(above.path_h_mm[1:] > 0)
 
 
+@pytest.mark.slow
 def test_error_falls_with_stencil_and_k1_locks_in(engine):
     errs = {}
     for k in (1, 2, 3, 5):
@@ -257,7 +257,6 @@ def erf_profile(r, a, rs, delta):
     return 0.5 * a * (1 - erf((r - rs) / delta))
 
 
-@pytest.mark.slow
 def test_shallow_rough_bottom_gives_error_function():
     p = ModelParameters(fill_height_mm=15.0, mu_rel=1.0)
     r = fluctuating_band(p, FluctuationParameters(bands=8000, burn_in=500, seed=2))

@@ -94,6 +94,7 @@ def test_row3_model_refuses_existing_output_and_has_force(tmp_path, capfd):
     assert xr.load_dataset(out).attrs["shearzone_file"] == "model"
 
 
+@pytest.mark.slow
 def test_row3_compare_refuses_existing_table_and_figures(tmp_path, capfd):
     profiles = _profiles(tmp_path)
     table = tmp_path / "t.csv"
@@ -219,6 +220,7 @@ def test_row11_all_missing_parameters_in_one_message(footage, tmp_path, capfd):
 
 
 # row 12 ------------------------------------------------------------------------------------------
+@pytest.mark.slow
 def test_row12_files_and_folders_follow_the_umask(tmp_path):
     old = os.umask(0o022)
     try:
@@ -252,6 +254,7 @@ def test_interrupt_while_writing_leaves_nothing(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_failure_at_a_later_figure_leaves_no_figure_and_no_table(tmp_path, capfd, monkeypatch):
     profiles = _profiles(tmp_path)
 
