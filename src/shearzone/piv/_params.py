@@ -120,6 +120,19 @@ class PivParams:
         6.7 px and 2.3-2.7e-2 at 5 px, against 3.5e-3 at 9 px.
     texture_error_grain_px : float
         Grain size (px) at which `texture_error` was calibrated.
+    texture_chord_error : float
+        The same error for grains wider than a ring (1): each ring then samples chords of the
+        ``2 pi r / d`` grains round it, and a chord offset from its grain's centre reads omega
+        off by about this fraction times ``d / r``, so the ring is off by
+        ``texture_chord_error * (d / r) * sqrt(d / (2 pi r))`` of omega
+        (:func:`~shearzone.piv.uncertainty.chord_texture_error`; d from the measured texture
+        scale). The larger of this and `texture_error` is used. Measured on the rigid region
+        (5-40 mm) of 500 px footage from both renderers (``shearzone.data_synthetic`` and
+        ``tests/independent_footage.py``), grains 10-20 px at 0.3 and 0.44 mm/px (d = 3-8.8
+        mm), seeds 11-12, 1 mm rings: the mean-square excess of the error over the other terms
+        gives 0.070 (the scatter falls as r^-1.4 and grows as d^1.5, as this law says; ring
+        widths 0.5-2 mm at d = 6 mm give the same scatter). With it 0-1 % of the valid rings
+        are beyond 3 sigma there (7-21 % with `texture_error` alone).
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -155,6 +168,7 @@ class PivParams:
     min_band_modes: int = 4
     texture_error: float = 3.5e-3
     texture_error_grain_px: float = 9.0
+    texture_chord_error: float = 0.07
     omega0_radius_mm: float = OMEGA0_RADIUS_MM
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -229,6 +243,10 @@ class PivParams:
             f"min_band_modes must be an integer >= 1, got {self.min_band_modes!r}",
         )
         _check(self.texture_error >= 0, "texture_error must be >= 0")
+        _check(
+            isinstance(self.texture_chord_error, int | float) and self.texture_chord_error >= 0,
+            "texture_chord_error must be >= 0",
+        )
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

@@ -154,6 +154,8 @@ def measure_profile(
         mm_per_px=mm_per_px,
         scale_rel_err=scale_rel_err,
         axis_err_px=axis_err_px,
+        chord_kappa=p.texture_chord_error,
+        texture_grain_mm=grain_px * mm_per_px,
     )
     om0 = measure_omega0(
         acc,
@@ -165,6 +167,7 @@ def measure_profile(
         valid=rings.valid,
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
+        texture_grain_mm=grain_px * mm_per_px,
         params=p,
     )
     return piv_dataset(

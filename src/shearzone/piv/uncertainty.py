@@ -7,11 +7,14 @@ block to block. Two errors are the same in every block and are added in quadratu
   mean radius scatters about the ring centre, so omega scatters by its slope times that;
 - grain texture (:func:`texture_error`): grains cut at a ring's edges are seen in part, and a
   grain's lamp-facing highlight translates with it instead of turning (``PivParams.texture_error``);
+  for grains wider than a ring it is the chords of a few grains (:func:`chord_texture_error`,
+  ``PivParams.texture_chord_error``), and the larger of the two is taken;
 - calibration (:func:`calibration_error`): the uncertainty of the scale and of the axis.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,6 +22,7 @@ import numpy as np
 __all__ = [
     "RingErrors",
     "calibration_error",
+    "chord_texture_error",
     "grain_sampling_error",
     "ring_errors",
     "texture_error",
@@ -28,6 +32,51 @@ __all__ = [
 def texture_error(omega, r_mm, grain_diameter_mm: float, fraction: float):
     """The grain-texture error ``fraction * |omega| * d / r`` (units of `omega`)."""
     return fraction * np.abs(omega) * grain_diameter_mm / r_mm
+
+
+def chord_texture_error(
+    omega, r_mm, grain_diameter_mm: float, ring_width_mm: float, kappa: float
+) -> np.ndarray:
+    """The texture error of a ring that samples chords of a few grains (units of `omega`).
+
+    A grain's texture (its shading and lamp-facing highlight) keeps its orientation in the lab
+    while the grain is carried round the axis: it translates instead of turning. Against a
+    rigid turn that is a counter-spin of the grain about its own centre, which moves the part of
+    the grain a ring samples tangentially by ``omega dt`` times that part's offset from the
+    grain's centre. A ring narrower than the grain samples one chord of it, offset by up to
+    ``d / 2``, so each grain reads omega off by a fraction of order ``kappa * d / r`` with a
+    sign of its own, and the ring averages ``N = 2 pi r / d`` such grains round its
+    circumference:
+
+        ``err = kappa * |omega| * (d / r) * sqrt(d / (2 pi r)) * min(1, sqrt(2) d / w)``
+
+    The last factor is for rings wider than the grains (w > d): only the grains cut by the
+    ring's two edges are seen in part, 2 of the ``w / d`` rows of grains in the ring. The same
+    grains are in every block of pairs and in neighbouring rings narrower than a grain, so the
+    block scatter cannot see this error.
+
+    Parameters
+    ----------
+    omega : array_like
+        Angular velocity (any unit; the result has the same unit).
+    r_mm : array_like
+        Ring centre radius (mm).
+    grain_diameter_mm : float
+        Grain diameter d (mm).
+    ring_width_mm : float
+        Ring width w (mm).
+    kappa : float
+        Relative error of one grain's chord per ``d / r`` (1): ``PivParams.texture_chord_error``.
+
+    Returns
+    -------
+    ndarray
+        The error per ring (units of `omega`).
+    """
+    d = float(grain_diameter_mm)
+    r = np.asarray(r_mm, dtype=float)
+    rows = min(1.0, math.sqrt(2.0) * d / float(ring_width_mm))
+    return kappa * np.abs(omega) * (d / r) * np.sqrt(d / (2.0 * math.pi * r)) * rows
 
 
 @dataclass(frozen=True)
@@ -41,7 +90,7 @@ class RingErrors:
     grains : ndarray
         From the finite number of grains in the ring (NaN where not valid).
     texture : ndarray
-        From the grains' texture.
+        From the grains' texture (the larger of the highlight and the chord terms).
     calibration : ndarray
         From the uncertainty of the axis and the scale.
     total : ndarray
@@ -66,11 +115,44 @@ def ring_errors(
     mm_per_px: float = 1.0,
     scale_rel_err: float = 0.0,
     axis_err_px: float = 0.0,
+    chord_kappa: float = 0.0,
+    texture_grain_mm: float | None = None,
 ) -> RingErrors:
-    """All error terms of omega per ring (see the module notes); units of `omega`."""
+    """All error terms of omega per ring (see the module notes); units of `omega`.
+
+    Parameters
+    ----------
+    edges_mm : ndarray, shape (n + 1,)
+        Ring edges (mm).
+    omega, err_blocks : ndarray, shape (n,)
+        Measured angular velocity and its block-scatter error (the result has their unit).
+    valid : ndarray, shape (n,)
+        1 where `omega` is measured.
+    grain_diameter_mm : float
+        Nominal grain diameter (mm): grain sampling, calibration slope, highlight texture term.
+    texture_fraction : float
+        ``PivParams.texture_error_for`` the grain size in px (1).
+    mm_per_px : float
+        Scale (mm/px).
+    scale_rel_err : float
+        Standard error of the scale, relative (1).
+    axis_err_px : float
+        Standard error of the axis, each component (px).
+    chord_kappa : float
+        ``PivParams.texture_chord_error`` (1); 0 leaves the chord term out.
+    texture_grain_mm : float, optional
+        Grain diameter (mm) of the chord term: the one the measured texture scale implies;
+        default `grain_diameter_mm`.
+    """
     r_c = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    w = np.diff(edges_mm)
     err_grain = grain_sampling_error(edges_mm, omega, valid, grain_diameter_mm=grain_diameter_mm)
     err_texture = texture_error(omega, r_c, grain_diameter_mm, texture_fraction)
+    if chord_kappa > 0:
+        d_tex = grain_diameter_mm if texture_grain_mm is None else texture_grain_mm
+        chord = chord_texture_error(omega, r_c, d_tex, float(np.median(w)), chord_kappa)
+        # two descriptions of one error (texture that does not turn): the larger, not both
+        err_texture = np.maximum(err_texture, chord)
     err_cal = calibration_error(
         edges_mm,
         omega,
