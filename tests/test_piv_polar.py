@@ -239,3 +239,38 @@ def test_production_kernel_matches_numpy(rng: np.random.Generator) -> None:
     np.testing.assert_allclose(got_c, want_c, rtol=0, atol=1e-5 * scale)
     np.testing.assert_allclose(got_p, want_p, rtol=0, atol=1e-5 * want_p.max())
     assert np.abs(got_c[1]).max() > 0 and np.abs(got_c[2]).max() > 0  # every target was hit
+
+
+def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator) -> None:
+    """The sample table padded to FFT_LANES rows per ring, and pocketfft called directly
+    (rfft_rows), against plain numpy on random data.
+
+    Per ring the stored spectra equal ``np.fft.rfft`` of the ring's real rows (numpy's own
+    pocketfft port differs from scipy's in the last float32 bits: 1e-6 of the largest value
+    allows that and nothing more); ``rfft_rows`` equals ``scipy.fft.rfft`` bit for bit, and the
+    padding rows are blank.
+    """
+    from shearzone.piv.polar import FFT_LANES, rfft_rows
+
+    g = polar_grid((40.3, 41.1), 0.5, np.arange(0, 19.0, 1.5), (83, 81), row_spacing_px=1.3)
+    img = rng.random((83, 81)).astype(np.float32)
+    assert np.all(g.n_rows_table % FFT_LANES == 0) and np.all(g.n_rows_table >= g.n_rows)
+    assert np.any(g.n_rows_table > g.n_rows)  # some rings are padded
+    spec = ring_spectra(img, g)
+    strips = unwrap_polar(img, g)
+    for i, st in enumerate(strips):
+        nr, nk = st.shape[0], int(g.n_k[i])
+        o = int(g.spec_offset[g.row_start[i]])
+        got = spec[o : o + nr * nk].reshape(nr, nk)
+        want = np.fft.rfft(st.astype(np.float64), axis=1)[:, :nk]
+        np.testing.assert_allclose(got, want, rtol=0, atol=1e-6 * np.abs(want).max())
+        block = np.zeros((int(g.n_rows_table[i]), st.shape[1]), np.float32)
+        block[:nr] = st
+        np.testing.assert_array_equal(rfft_rows(block), scipy.fft.rfft(block, axis=1))
+    work = np.empty(g.map_x.shape, np.float32)
+    unwrap_polar(img, g, work=work)
+    flat = work.ravel()
+    for i in range(g.n_rings):
+        a, nt = int(g.sample_offset[i]), int(g.n_theta[i])
+        pad = flat[a + int(g.n_rows[i]) * nt : int(g.sample_offset[i + 1])]
+        assert np.all(pad == 0)

@@ -7,12 +7,19 @@ all rings sit in one flat remap table, so a frame is unwrapped by a single ``cv2
 precomputed maps and bilinear interpolation (``INTER_LINEAR``; OpenCV's bicubic kernel is biased
 for sub-pixel offsets, see the measurement in ``tests/test_piv_polar.py``).
 
+In that table each ring's rows are followed by blank rows (samples outside the frame, read as 0)
+up to a multiple of :data:`FFT_LANES`: pocketfft (``scipy.fft``) transforms that many rows at once
+in SIMD registers, and a ring of 3 rows falls back to one row at a time. Measured on the 99 rings
+of a 1000 x 1000 px frame: the angular FFTs take 3.0 ms per frame with 4 rows per ring against
+5.1 ms with 3, and give bit-identical spectra for the real rows.
+
 Angles follow the image coordinates: theta = atan2(y - cy, x - cx) with x = column and y = row,
 so increasing theta turns clockwise on screen (first row at the top).
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -22,9 +29,27 @@ import scipy.fft
 
 from shearzone.errors import InputError
 
-__all__ = ["RingGrid", "polar_grid", "ring_edges", "ring_spectra", "unwrap_polar"]
+try:  # pocketfft's own entry point: the same transform as scipy.fft.rfft, less dispatch
+    from scipy.fft._pocketfft.pypocketfft import r2c as _r2c
+except ImportError:  # pragma: no cover - another scipy layout
+    _r2c = None
+
+__all__ = [
+    "FFT_LANES",
+    "RingGrid",
+    "polar_grid",
+    "rfft_rows",
+    "ring_edges",
+    "ring_spectra",
+    "unwrap_polar",
+]
 
 _MAP_WIDTH = 4096
+
+#: Rows per ring in the sample table are padded to a multiple of this (see the module notes):
+#: the float32 SIMD width of pocketfft in the scipy wheels (4: 3 rows cost as much as 4, and 8
+#: twice as much as 4, measured).
+FFT_LANES = 4
 
 #: Sampling kernels. Measured on exact rotations of a blob texture (``tests/test_piv_polar.py``,
 #: shift 0.25 px, band down to 5 px wavelength): relative shift error RMS 6e-4 bilinear (mean
@@ -59,6 +84,9 @@ class RingGrid:
         Ring edges (mm).
     n_rows, n_theta, n_k : ndarray of int, shape (n_rings,)
         Polar rows, angles per row, and stored angular wavenumbers (k = 0 .. n_k - 1) per ring.
+    n_rows_table : ndarray of int, shape (n_rings,)
+        Rows of each ring in the sample table: `n_rows` rounded up to a multiple of
+        :data:`FFT_LANES` (the extra rows are blank, outside the frame).
     row_radius_px : ndarray, shape (n_rows_total,)
         Radius of every polar row (px).
     row_ring : ndarray of int
@@ -66,7 +94,11 @@ class RingGrid:
     row_start : ndarray of int, shape (n_rings + 1,)
         First polar row of each ring.
     sample_offset : ndarray of int, shape (n_rings + 1,)
-        Start of each ring's samples in the flat sample array.
+        Start of each ring's samples (``n_rows_table * n_theta`` of them, real rows first) in
+        the flat sample array.
+    fft_offset : ndarray of int, shape (n_rings + 1,)
+        Start of each ring's full angular spectrum (``n_rows_table * (n_theta // 2 + 1)``
+        values) in the flat FFT work array of :func:`ring_spectra`.
     spec_offset : ndarray of int, shape (n_rows_total + 1,)
         Start of each row's stored spectrum in the flat spectrum array.
     ring_offset : ndarray of int, shape (n_rings + 1,)
@@ -87,10 +119,12 @@ class RingGrid:
     n_rows: np.ndarray
     n_theta: np.ndarray
     n_k: np.ndarray
+    n_rows_table: np.ndarray
     row_radius_px: np.ndarray
     row_ring: np.ndarray
     row_start: np.ndarray
     sample_offset: np.ndarray
+    fft_offset: np.ndarray
     spec_offset: np.ndarray
     ring_offset: np.ndarray
     inside: np.ndarray
@@ -111,13 +145,35 @@ class RingGrid:
 
     @property
     def n_samples(self) -> int:
-        """Polar samples per frame."""
+        """Polar samples per frame in the sample table (blank padding rows included)."""
         return int(self.sample_offset[-1])
 
     @property
     def n_spec(self) -> int:
         """Stored complex spectrum values per frame."""
         return int(self.spec_offset[-1])
+
+    @functools.cached_property
+    def layout(self) -> list[tuple[int, int, int, int]]:
+        """Per ring ``(start, end, n_rows_table, n_theta)`` of its block in the sample table."""
+        return [
+            (int(a), int(b), int(r), int(t))
+            for a, b, r, t in zip(
+                self.sample_offset[:-1],
+                self.sample_offset[1:],
+                self.n_rows_table,
+                self.n_theta,
+                strict=True,
+            )
+        ]
+
+    @functools.cached_property
+    def spec_layout(self) -> list[tuple[int, int, int]]:
+        """Per ring ``(n_rows, n_k, start)`` of its rows' spectra in the flat spectrum array."""
+        return [
+            (int(r), int(k), int(self.spec_offset[s]))
+            for r, k, s in zip(self.n_rows, self.n_k, self.row_start[:-1], strict=True)
+        ]
 
     def ring_rows(self, i: int) -> slice:
         """The polar rows of ring `i` (a slice into the row arrays)."""
@@ -191,9 +247,12 @@ def polar_grid(
         inside[i] = bool(x.min() >= 0 and y.min() >= 0 and x.max() <= w - 1 and y.max() <= h - 1)
         n_rows[i], n_theta[i] = nr, nt
         radii.append(rr)
-        xs.append(x.ravel())
-        ys.append(y.ravel())
-    sample_offset = np.concatenate([[0], np.cumsum(n_rows * n_theta)])
+        blank = np.full((-nr) % FFT_LANES * nt, -10.0)  # padding rows: outside, read as 0
+        xs.append(np.concatenate([x.ravel(), blank]))
+        ys.append(np.concatenate([y.ravel(), blank]))
+    n_rows_table = -(-n_rows // FFT_LANES) * FFT_LANES
+    sample_offset = np.concatenate([[0], np.cumsum(n_rows_table * n_theta)]).astype(np.int64)
+    fft_offset = np.concatenate([[0], np.cumsum(n_rows_table * (n_theta // 2 + 1))])
     row_radius = np.concatenate(radii)
     row_ring = np.repeat(np.arange(n_rings), n_rows)
     row_k = np.repeat(n_k, n_rows)
@@ -212,10 +271,12 @@ def polar_grid(
         n_rows=n_rows,
         n_theta=n_theta,
         n_k=n_k,
+        n_rows_table=n_rows_table,
         row_radius_px=row_radius,
         row_ring=row_ring,
         row_start=np.concatenate([[0], np.cumsum(n_rows)]).astype(np.int64),
         sample_offset=sample_offset,
+        fft_offset=fft_offset.astype(np.int64),
         spec_offset=spec_offset,
         ring_offset=ring_offset,
         inside=inside,
@@ -224,6 +285,37 @@ def polar_grid(
         interpolation=INTERPOLATION[interpolation],
         prefilter_sigma_px=float(prefilter_sigma_px),
     )
+
+
+def rfft_rows(x: np.ndarray) -> np.ndarray:
+    """``scipy.fft.rfft(x, axis=1)`` of a C-contiguous float32 block of rows, bit for bit.
+
+    Called once per ring and frame; scipy.fft's dispatch costs about 9 us a call (0.9 ms per
+    1000 x 1000 px frame, measured), so pocketfft is called directly where scipy ships it.
+    ``tests/test_piv_polar.py`` checks that both give the same bits.
+    """
+    if _r2c is None:  # pragma: no cover - another scipy layout
+        return scipy.fft.rfft(x, axis=1)
+    return _r2c(x, (1,), True, 0, None, 1)
+
+
+def _sample(frame: np.ndarray, grid: RingGrid, interpolation: int | None, work: np.ndarray | None):
+    """Prefilter `frame` and sample it on the whole table (one ``cv2.remap``); returns `work`."""
+    if work is None:
+        work = np.empty(grid.map_x.shape, dtype=np.float32)
+    src = np.ascontiguousarray(frame, dtype=np.float32)
+    if grid.prefilter_sigma_px > 0:
+        src = cv2.GaussianBlur(src, (0, 0), grid.prefilter_sigma_px)
+    cv2.remap(
+        src,
+        grid.map_x,
+        grid.map_y,
+        grid.interpolation if interpolation is None else interpolation,
+        dst=work,
+        borderMode=cv2.BORDER_CONSTANT,
+        borderValue=0.0,
+    )
+    return work
 
 
 def unwrap_polar(
@@ -251,30 +343,16 @@ def unwrap_polar(
         Per ring an array of shape (n_rows, n_theta), float32 (views into one buffer); samples
         outside the frame are 0.
     """
-    if work is None:
-        work = np.empty(grid.map_x.shape, dtype=np.float32)
-    src = np.ascontiguousarray(frame, dtype=np.float32)
-    if grid.prefilter_sigma_px > 0:
-        src = cv2.GaussianBlur(src, (0, 0), grid.prefilter_sigma_px)
-    cv2.remap(
-        src,
-        grid.map_x,
-        grid.map_y,
-        grid.interpolation if interpolation is None else interpolation,
-        dst=work,
-        borderMode=cv2.BORDER_CONSTANT,
-        borderValue=0.0,
-    )
-    flat = work.ravel()
+    flat = _sample(frame, grid, interpolation, work).ravel()
     out = []
     for i in range(grid.n_rings):
-        a, b = grid.sample_offset[i], grid.sample_offset[i + 1]
-        out.append(flat[a:b].reshape(int(grid.n_rows[i]), int(grid.n_theta[i])))
+        a, nr, nt = int(grid.sample_offset[i]), int(grid.n_rows[i]), int(grid.n_theta[i])
+        out.append(flat[a : a + nr * nt].reshape(nr, nt))  # the real rows, first in the block
     return out
 
 
 def ring_spectra(
-    frame: np.ndarray,
+    frame: np.ndarray | list[np.ndarray],
     grid: RingGrid,
     *,
     out: np.ndarray | None = None,
@@ -294,14 +372,20 @@ def ring_spectra(
     out : ndarray of complex64, shape (grid.n_spec,), optional
         Where to write the result.
     work : ndarray of float32, optional
-        Sampling buffer for :func:`unwrap_polar`.
+        Sampling buffer, shape ``grid.map_x.shape`` (saves an allocation per frame).
+
+    Returns
+    -------
+    ndarray of complex64, shape (grid.n_spec,)
     """
-    strips = frame if isinstance(frame, list) else unwrap_polar(frame, grid, work=work)
     if out is None:
         out = np.empty(grid.n_spec, dtype=np.complex64)
-    for i, strip in enumerate(strips):
-        nk = int(grid.n_k[i])
-        nr = strip.shape[0]
-        a = int(grid.spec_offset[grid.row_start[i]])
-        out[a : a + nr * nk].reshape(nr, nk)[...] = scipy.fft.rfft(strip, axis=1)[:, :nk]
+    if isinstance(frame, list):
+        blocks = frame
+    else:
+        flat = _sample(frame, grid, None, work).ravel()
+        blocks = [flat[a:b].reshape(nrt, nt) for a, b, nrt, nt in grid.layout]
+    for strip, (nr, nk, a) in zip(blocks, grid.spec_layout, strict=True):
+        # a whole block of n_rows_table rows per call (SIMD); its real rows are stored
+        out[a : a + nr * nk].reshape(nr, nk)[...] = rfft_rows(strip)[:nr, :nk]
     return out
