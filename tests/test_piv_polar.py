@@ -245,10 +245,9 @@ def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator)
     """The sample table padded to FFT_LANES rows per ring, and pocketfft called directly
     (rfft_rows), against plain numpy on random data.
 
-    Per ring the stored spectra equal ``np.fft.rfft`` of the ring's real rows (numpy's own
-    pocketfft port differs from scipy's in the last float32 bits: 1e-6 of the largest value
-    allows that and nothing more); ``rfft_rows`` equals ``scipy.fft.rfft`` bit for bit, and the
-    padding rows are blank.
+    Per ring the stored spectra equal ``np.fft.rfft`` of the ring's own rows in float64 (the
+    float32 transform's rounding: 1e-6 of the largest value allows that and nothing more);
+    ``rfft_rows`` equals ``scipy.fft.rfft`` bit for bit.
     """
     from shearzone.piv.polar import FFT_LANES, rfft_rows
 
@@ -267,10 +266,5 @@ def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator)
         block = np.zeros((int(g.n_rows_table[i]), st.shape[1]), np.float32)
         block[:nr] = st
         np.testing.assert_array_equal(rfft_rows(block), scipy.fft.rfft(block, axis=1))
-    work = np.empty(g.map_x.shape, np.float32)
-    unwrap_polar(img, g, work=work)
-    flat = work.ravel()
-    for i in range(g.n_rings):
-        a, nt = int(g.sample_offset[i]), int(g.n_theta[i])
-        pad = flat[a + int(g.n_rows[i]) * nt : int(g.sample_offset[i + 1])]
-        assert np.all(pad == 0)
+    for a, b, nrt, nt in g.layout:  # every FFT block lies inside the sample table
+        assert b <= g.map_x.size and b - a == nrt * nt

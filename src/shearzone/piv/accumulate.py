@@ -11,6 +11,7 @@ the first frame of a future pair are kept, so memory does not grow with the vide
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -26,6 +27,7 @@ from ._params import PivParams
 from .polar import RingGrid, ring_spectra
 
 __all__ = [
+    "FrameSpectra",
     "RingAccumulator",
     "accumulate_pairs",
     "accumulate_rings",
@@ -53,6 +55,31 @@ def single_threaded() -> Iterator[None]:
     finally:
         cv2.setNumThreads(threads)
         numba.set_num_threads(nthreads)
+
+
+class FrameSpectra:
+    """A grey frame to its ring spectra (:func:`~shearzone.piv.polar.ring_spectra`), thread-safe.
+
+    Given as the ``transform`` of :meth:`~shearzone.piv.frames.FrameSequence.iter_frames`, the
+    frame-reading threads unwrap and transform each frame right after decoding it (the
+    prefilter, ``cv2.remap`` and pocketfft release the GIL), and :func:`accumulate_rings` (with
+    ``spectra=True``) only accumulates. Each thread keeps its own sampling buffer.
+
+    Parameters
+    ----------
+    grid : RingGrid
+    """
+
+    def __init__(self, grid: RingGrid) -> None:
+        self.grid = grid
+        self._local = threading.local()
+
+    def __call__(self, frame: np.ndarray) -> np.ndarray:
+        """The ring spectra of `frame`: complex64, shape ``(grid.n_spec,)``."""
+        work = getattr(self._local, "work", None)
+        if work is None:
+            work = self._local.work = np.empty(self.grid.map_x.shape, dtype=np.float32)
+        return ring_spectra(frame, self.grid, work=work)
 
 
 @numba.njit(parallel=True, cache=True, fastmath=True, nogil=True)
@@ -208,13 +235,15 @@ def accumulate_rings(
     *,
     params: PivParams | None = None,
     progress: Progress | None = None,
+    spectra: bool = False,
 ) -> RingAccumulator:
     """Accumulate the ensemble ring cross-spectra of a frame sequence (one pass, lazily).
 
     Parameters
     ----------
     frames : iterable of ndarray (or of lists of strips from :func:`unwrap_polar`)
-        Grey frames in time order (exactly `n_frames` of them).
+        Grey frames in time order (exactly `n_frames` of them); with `spectra`, their ring
+        spectra instead (:class:`FrameSpectra`).
     grid : RingGrid
         The polar sampling (:func:`~shearzone.piv.polar.polar_grid`).
     n_frames : int
@@ -222,6 +251,9 @@ def accumulate_rings(
     params : PivParams, optional
     progress : Progress, optional
         Advanced by one per frame.
+    spectra : bool
+        `frames` yields each frame's ring spectra (complex64, shape ``(grid.n_spec,)``), made
+        elsewhere, e.g. in the frame-reading threads.
 
     Returns
     -------
@@ -271,7 +303,12 @@ def accumulate_rings(
         if t >= n_frames:
             raise InputError("internal: more frames than announced")
         sb = free.pop()
-        ring_spectra(frame, grid, out=store[sb], work=work)
+        if spectra:
+            if frame.shape != (grid.n_spec,):
+                raise InputError(f"internal: spectra of shape {frame.shape}, not {grid.n_spec}")
+            store[sb] = frame
+        else:
+            ring_spectra(frame, grid, out=store[sb], work=work)
         slots, targets = [], []
         for li, (lag, step, npl) in enumerate(sched):
             tp = t - lag

@@ -13,9 +13,10 @@ import queue
 import re
 import threading
 from collections import deque
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import cv2
 import numpy as np
@@ -247,7 +248,17 @@ class FrameSequence:
             for i in range(len(self)):
                 yield self[i]
 
-    def iter_frames(self, *, prefetch: int = 4, workers: int | None = None) -> Iterator[np.ndarray]:
+    def _load(self, i: int, transform: Callable[[np.ndarray], Any] | None) -> Any:
+        frame = self[i]
+        return frame if transform is None else transform(frame)
+
+    def iter_frames(
+        self,
+        *,
+        prefetch: int = 4,
+        workers: int | None = None,
+        transform: Callable[[np.ndarray], Any] | None = None,
+    ) -> Iterator[Any]:
         """Yield the grey float32 frames in order, decoding ahead in background threads.
 
         Frames of a folder are decoded by `workers` threads at once (OpenCV releases the GIL
@@ -265,12 +276,17 @@ class FrameSequence:
             Frames decoded ahead of the caller (0: no thread; decode in the caller's thread).
         workers : int, optional
             Decoding threads for a frame folder (default: the usable cores, at most 4).
+        transform : callable, optional
+            Applied to each grey frame in the thread that decoded it, and its result yielded
+            instead of the frame (work that releases the GIL then runs on every core too; it
+            must be thread-safe). Its errors surface like a decoding error of that frame.
         """
         if prefetch <= 0:
-            yield from self._iter_plain()
+            for frame in self._iter_plain():
+                yield frame if transform is None else transform(frame)
             return
         if self._video:
-            yield from self._iter_video_threaded(prefetch)
+            yield from self._iter_video_threaded(prefetch, transform)
             return
         n_workers = default_workers() if workers is None else int(workers)
         if n_workers < 1:
@@ -282,12 +298,12 @@ class FrameSequence:
         try:
             ahead = 0
             for _ in range(min(n, window)):
-                pending.append(pool.submit(self.__getitem__, ahead))
+                pending.append(pool.submit(self._load, ahead, transform))
                 ahead += 1
             while pending:
                 frame = pending.popleft().result()  # frame k's error surfaces here, in order
                 if ahead < n:
-                    pending.append(pool.submit(self.__getitem__, ahead))
+                    pending.append(pool.submit(self._load, ahead, transform))
                     ahead += 1
                 yield frame
         finally:
@@ -295,7 +311,9 @@ class FrameSequence:
                 fut.cancel()
             pool.shutdown(wait=True, cancel_futures=True)
 
-    def _iter_video_threaded(self, prefetch: int) -> Iterator[np.ndarray]:
+    def _iter_video_threaded(
+        self, prefetch: int, transform: Callable[[np.ndarray], Any] | None = None
+    ) -> Iterator[Any]:
         q: queue.Queue[object] = queue.Queue(maxsize=prefetch)
         stop = threading.Event()
         done = object()
@@ -303,6 +321,8 @@ class FrameSequence:
         def work() -> None:
             try:
                 for frame in self._iter_video():
+                    if transform is not None:
+                        frame = transform(frame)
                     while not stop.is_set():
                         try:
                             q.put(frame, timeout=0.1)

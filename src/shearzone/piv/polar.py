@@ -7,11 +7,13 @@ all rings sit in one flat remap table, so a frame is unwrapped by a single ``cv2
 precomputed maps and bilinear interpolation (``INTER_LINEAR``; OpenCV's bicubic kernel is biased
 for sub-pixel offsets, see the measurement in ``tests/test_piv_polar.py``).
 
-In that table each ring's rows are followed by blank rows (samples outside the frame, read as 0)
-up to a multiple of :data:`FFT_LANES`: pocketfft (``scipy.fft``) transforms that many rows at once
-in SIMD registers, and a ring of 3 rows falls back to one row at a time. Measured on the 99 rings
-of a 1000 x 1000 px frame: the angular FFTs take 3.0 ms per frame with 4 rows per ring against
-5.1 ms with 3, and give bit-identical spectra for the real rows.
+Each ring's rows are transformed as a block of a multiple of :data:`FFT_LANES` rows: pocketfft
+(``scipy.fft``) transforms that many rows at once in SIMD registers, and a ring of 3 rows falls
+back to one row at a time. The extra rows of a block are the samples that follow the ring in the
+table (the next ring's, or blank ones at the end), transformed and dropped; each row is
+transformed on its own, so the ring's spectra are bit-identical. Measured on the 99 rings of a
+1000 x 1000 px frame: the angular FFTs take 3.0 ms per frame with 4 rows per ring against 5.1 ms
+with 3.
 
 Angles follow the image coordinates: theta = atan2(y - cy, x - cx) with x = column and y = row,
 so increasing theta turns clockwise on screen (first row at the top).
@@ -85,8 +87,8 @@ class RingGrid:
     n_rows, n_theta, n_k : ndarray of int, shape (n_rings,)
         Polar rows, angles per row, and stored angular wavenumbers (k = 0 .. n_k - 1) per ring.
     n_rows_table : ndarray of int, shape (n_rings,)
-        Rows of each ring in the sample table: `n_rows` rounded up to a multiple of
-        :data:`FFT_LANES` (the extra rows are blank, outside the frame).
+        Rows of each ring's FFT block: `n_rows` rounded up to a multiple of :data:`FFT_LANES`
+        (the extra rows are the samples that follow in the table, dropped).
     row_radius_px : ndarray, shape (n_rows_total,)
         Radius of every polar row (px).
     row_ring : ndarray of int
@@ -94,11 +96,8 @@ class RingGrid:
     row_start : ndarray of int, shape (n_rings + 1,)
         First polar row of each ring.
     sample_offset : ndarray of int, shape (n_rings + 1,)
-        Start of each ring's samples (``n_rows_table * n_theta`` of them, real rows first) in
-        the flat sample array.
-    fft_offset : ndarray of int, shape (n_rings + 1,)
-        Start of each ring's full angular spectrum (``n_rows_table * (n_theta // 2 + 1)``
-        values) in the flat FFT work array of :func:`ring_spectra`.
+        Start of each ring's samples in the flat sample array (the table holds blank samples
+        beyond the last ring, so that every ring's FFT block lies inside it).
     spec_offset : ndarray of int, shape (n_rows_total + 1,)
         Start of each row's stored spectrum in the flat spectrum array.
     ring_offset : ndarray of int, shape (n_rings + 1,)
@@ -124,7 +123,6 @@ class RingGrid:
     row_ring: np.ndarray
     row_start: np.ndarray
     sample_offset: np.ndarray
-    fft_offset: np.ndarray
     spec_offset: np.ndarray
     ring_offset: np.ndarray
     inside: np.ndarray
@@ -145,7 +143,7 @@ class RingGrid:
 
     @property
     def n_samples(self) -> int:
-        """Polar samples per frame in the sample table (blank padding rows included)."""
+        """Polar samples per frame."""
         return int(self.sample_offset[-1])
 
     @property
@@ -155,15 +153,11 @@ class RingGrid:
 
     @functools.cached_property
     def layout(self) -> list[tuple[int, int, int, int]]:
-        """Per ring ``(start, end, n_rows_table, n_theta)`` of its block in the sample table."""
+        """Per ring ``(start, end, n_rows_table, n_theta)`` of its FFT block in the sample table."""
         return [
-            (int(a), int(b), int(r), int(t))
-            for a, b, r, t in zip(
-                self.sample_offset[:-1],
-                self.sample_offset[1:],
-                self.n_rows_table,
-                self.n_theta,
-                strict=True,
+            (int(a), int(a + r * t), int(r), int(t))
+            for a, r, t in zip(
+                self.sample_offset[:-1], self.n_rows_table, self.n_theta, strict=True
             )
         ]
 
@@ -247,19 +241,19 @@ def polar_grid(
         inside[i] = bool(x.min() >= 0 and y.min() >= 0 and x.max() <= w - 1 and y.max() <= h - 1)
         n_rows[i], n_theta[i] = nr, nt
         radii.append(rr)
-        blank = np.full((-nr) % FFT_LANES * nt, -10.0)  # padding rows: outside, read as 0
-        xs.append(np.concatenate([x.ravel(), blank]))
-        ys.append(np.concatenate([y.ravel(), blank]))
+        xs.append(x.ravel())
+        ys.append(y.ravel())
     n_rows_table = -(-n_rows // FFT_LANES) * FFT_LANES
-    sample_offset = np.concatenate([[0], np.cumsum(n_rows_table * n_theta)]).astype(np.int64)
-    fft_offset = np.concatenate([[0], np.cumsum(n_rows_table * (n_theta // 2 + 1))])
+    sample_offset = np.concatenate([[0], np.cumsum(n_rows * n_theta)]).astype(np.int64)
     row_radius = np.concatenate(radii)
     row_ring = np.repeat(np.arange(n_rings), n_rows)
     row_k = np.repeat(n_k, n_rows)
     spec_offset = np.concatenate([[0], np.cumsum(row_k)]).astype(np.int64)
     ring_offset = np.concatenate([[0], np.cumsum(n_k)]).astype(np.int64)
     total = int(sample_offset[-1])
-    m = -(-total // _MAP_WIDTH)
+    # blank samples (outside the frame) after the last ring, so every FFT block fits
+    end = int(np.max(sample_offset[:-1] + n_rows_table * n_theta))
+    m = -(-end // _MAP_WIDTH)
     map_x = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
     map_y = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
     map_x[:total] = np.concatenate(xs)
@@ -276,7 +270,6 @@ def polar_grid(
         row_ring=row_ring,
         row_start=np.concatenate([[0], np.cumsum(n_rows)]).astype(np.int64),
         sample_offset=sample_offset,
-        fft_offset=fft_offset.astype(np.int64),
         spec_offset=spec_offset,
         ring_offset=ring_offset,
         inside=inside,
@@ -346,8 +339,8 @@ def unwrap_polar(
     flat = _sample(frame, grid, interpolation, work).ravel()
     out = []
     for i in range(grid.n_rings):
-        a, nr, nt = int(grid.sample_offset[i]), int(grid.n_rows[i]), int(grid.n_theta[i])
-        out.append(flat[a : a + nr * nt].reshape(nr, nt))  # the real rows, first in the block
+        a, b = grid.sample_offset[i], grid.sample_offset[i + 1]
+        out.append(flat[a:b].reshape(int(grid.n_rows[i]), int(grid.n_theta[i])))
     return out
 
 
@@ -386,6 +379,6 @@ def ring_spectra(
         flat = _sample(frame, grid, None, work).ravel()
         blocks = [flat[a:b].reshape(nrt, nt) for a, b, nrt, nt in grid.layout]
     for strip, (nr, nk, a) in zip(blocks, grid.spec_layout, strict=True):
-        # a whole block of n_rows_table rows per call (SIMD); its real rows are stored
+        # a block of n_rows_table rows per call (SIMD); the ring's own rows are stored
         out[a : a + nr * nk].reshape(nr, nk)[...] = rfft_rows(strip)[:nr, :nk]
     return out

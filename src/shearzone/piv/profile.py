@@ -28,7 +28,7 @@ from shearzone._progress import Progress
 from shearzone.errors import FrameError, MeasurementError
 
 from ._params import PivParams
-from .accumulate import accumulate_rings, single_threaded
+from .accumulate import FrameSpectra, accumulate_rings, single_threaded
 from .dataset import piv_dataset
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
@@ -131,14 +131,15 @@ def measure_profile(
         prefilter_sigma_px=sigma,
         min_wavelength_px=p.min_wavelength_px,
     )
-    if hasattr(frames, "iter_frames"):
-        # the reader thread decodes; this thread unwraps, transforms and accumulates (measured:
-        # unwrapping in the reader instead makes it the bottleneck, 50 vs 61 frames/s at 1000 px)
-        it = frames.iter_frames()
+    threaded = hasattr(frames, "iter_frames")
+    if threaded:
+        # the reading threads decode, unwrap and transform (all of it releases the GIL but the
+        # per-ring FFT calls), so that work spreads over every core; this thread accumulates
+        it = frames.iter_frames(transform=FrameSpectra(grid))
     else:
         it = iter(frames)
     with single_threaded(), Progress(n_frames, "piv", enabled=progress) as bar:
-        acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar)
+        acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar, spectra=threaded)
     dt = frame_step / fps
     rings = measure_rings(acc, dt_s=dt, params=p)
     _report(rings)
