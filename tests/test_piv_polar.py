@@ -268,3 +268,36 @@ def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator)
         np.testing.assert_array_equal(rfft_rows(block), scipy.fft.rfft(block, axis=1))
     for a, b, nrt, nt in g.layout:  # every FFT block lies inside the sample table
         assert b <= g.map_x.size and b - a == nrt * nt
+
+
+def test_block_refinement_and_lobe_kernel_match_the_plain_path(rng: np.random.Generator) -> None:
+    """refine_peaks (all blocks in one numba call) against refine_peak block by block, and the
+    numba lobe walk of correlation_peak against a plain numpy walk, on random spectra.
+
+    Same operations in the same order, no fastmath: equal to the last bit (tolerance 0).
+    """
+    from shearzone.piv.correlation import _outside_lobe_max, refine_peak, refine_peaks
+
+    nk = 120
+    k = np.arange(nk)
+    base = np.exp(-2j * np.pi * k * 0.013) * np.exp(-k / 40.0)
+    blocks = base + 0.3 * (rng.standard_normal((8, nk)) + 1j * rng.standard_normal((8, nk)))
+    w = ((k >= 1) & (k < 100)).astype(float)
+    phi, ok = refine_peaks(blocks, w, 2 * np.pi * 0.013, 2 * np.pi / (8 * nk))
+    for b in range(8):
+        want = refine_peak(blocks[b], w, 2 * np.pi * 0.013, 2 * np.pi / (8 * nk))
+        assert (phi[b], bool(ok[b])) == want
+    for _ in range(20):
+        f = np.cumsum(rng.standard_normal(256))
+        j = int(np.argmax(f))
+        lo = hi = j
+        while f[(lo - 1) % 256] < f[lo] and (lo - 1) % 256 != j:
+            lo = (lo - 1) % 256
+        while f[(hi + 1) % 256] < f[hi] and (hi + 1) % 256 != j:
+            hi = (hi + 1) % 256
+        lobe = np.zeros(256, bool)
+        lobe[[(j + d) % 256 for d in range((hi - j) % 256 + 1)]] = True
+        lobe[[(j - d) % 256 for d in range((j - lo) % 256 + 1)]] = True
+        best, n_rest = _outside_lobe_max(f, j)
+        assert n_rest == (~lobe).sum()
+        assert best == (f[~lobe].max() if n_rest else -np.inf)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-__all__ = ["PeakResult", "correlation_peak", "refine_peak"]
+__all__ = ["PeakResult", "correlation_peak", "refine_peak", "refine_peaks"]
 
 
 @dataclass(frozen=True)
@@ -48,7 +48,7 @@ class PeakResult:
     converged: bool
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, nogil=True)
 def _newton(cr, ci, k, phi, dphi):  # pragma: no cover - numba
     """Refine a maximum of f(phi) = sum cr cos(k phi) - ci sin(k phi) near `phi`."""
     step = 1.0
@@ -68,6 +68,71 @@ def _newton(cr, ci, k, phi, dphi):  # pragma: no cover - numba
         if abs(step) < 1e-13:
             return phi, True
     return phi, abs(step) < 1e-9
+
+
+@numba.njit(cache=True, nogil=True)
+def _outside_lobe_max(f, j):  # pragma: no cover - numba
+    """Highest value of the periodic grid `f` outside the main lobe around its maximum `j`
+    (walked downhill both ways), and how many points lie outside it."""
+    m = len(f)
+    lo = j
+    for _ in range(m):
+        nxt = (lo - 1) % m
+        if f[nxt] < f[lo]:
+            lo = nxt
+        else:
+            break
+    hi = j
+    for _ in range(m):
+        nxt = (hi + 1) % m
+        if f[nxt] < f[hi]:
+            hi = nxt
+        else:
+            break
+    lobe = np.zeros(m, dtype=np.bool_)
+    idx = j
+    while True:
+        lobe[idx] = True
+        if idx == hi:
+            break
+        idx = (idx + 1) % m
+    idx = j
+    while True:
+        lobe[idx] = True
+        if idx == lo:
+            break
+        idx = (idx - 1) % m
+    best = -np.inf
+    n_rest = 0
+    for i in range(m):
+        if not lobe[i]:
+            n_rest += 1
+            if f[i] > best:
+                best = f[i]
+    return best, n_rest
+
+
+@numba.njit(cache=True, nogil=True)
+def _newton_rows(cr, ci, k, phi0, dphi):  # pragma: no cover - numba
+    """:func:`_newton` from `phi0` on every row of ``cr + i ci``."""
+    n = cr.shape[0]
+    phi = np.empty(n)
+    ok = np.zeros(n, dtype=np.bool_)
+    for b in range(n):
+        phi[b], ok[b] = _newton(cr[b], ci[b], k, phi0, dphi)
+    return phi, ok
+
+
+def refine_peaks(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float):
+    """:func:`refine_peak` on every row of `cross` (shape (n, n_k)), in one call.
+
+    Returns ``(phi, converged)``, arrays of shape (n,); the same numbers as row by row.
+    """
+    k = np.arange(cross.shape[1], dtype=float)
+    wc = weights * cross
+    return _newton_rows(
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phi0), float(dphi)
+    )
 
 
 def refine_peak(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float):
@@ -127,36 +192,8 @@ def correlation_peak(
     fmax = f[j]
     if not (fmax > 0 and np.isfinite(fmax) and norm > 0):
         return PeakResult(np.nan, np.nan, np.nan, False, False)
-    # the main lobe: walk downhill both ways on the periodic grid
-    lo = j
-    for _ in range(m):
-        nxt = (lo - 1) % m
-        if f[nxt] < f[lo]:
-            lo = nxt
-        else:
-            break
-    hi = j
-    for _ in range(m):
-        nxt = (hi + 1) % m
-        if f[nxt] < f[hi]:
-            hi = nxt
-        else:
-            break
-    lobe = np.zeros(m, dtype=bool)
-    idx = j
-    while True:
-        lobe[idx] = True
-        if idx == hi:
-            break
-        idx = (idx + 1) % m
-    idx = j
-    while True:
-        lobe[idx] = True
-        if idx == lo:
-            break
-        idx = (idx - 1) % m
-    rest = f[~lobe]
-    ratio = float(max(rest.max(), 0.0) / fmax) if rest.size else 0.0
+    best, n_rest = _outside_lobe_max(f, j)
+    ratio = float(max(best, 0.0) / fmax) if n_rest else 0.0
     k = np.arange(nk, dtype=float)
     phi, ok = _newton(
         np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phis[j]), dphi

@@ -37,7 +37,7 @@ import scipy.stats
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
-from .correlation import correlation_peak, refine_peak
+from .correlation import correlation_peak, refine_peaks
 from .texture import RingTexture, ring_texture
 
 __all__ = [
@@ -117,10 +117,9 @@ def lag_estimate(
     nk = len(total)
     dphi = 2 * np.pi / max(64, 8 * nk)
     shifts = []
-    for b in range(cross_blocks.shape[0]):
-        if npairs[b] == 0:
-            continue
-        phi, ok = refine_peak(cross_blocks[b], weights, pk.shift_rad, dphi)
+    used = np.flatnonzero(npairs != 0)
+    phis, oks = refine_peaks(cross_blocks[used], weights, pk.shift_rad, dphi)
+    for phi, ok in zip(phis.tolist(), oks.tolist(), strict=True):
         if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1):
             shifts.append(phi)
     nbk = len(shifts)
@@ -319,16 +318,20 @@ def measure_rings(acc: RingAccumulator, *, dt_s: float, params: PivParams | None
     ratio = np.full(n, np.nan)
     valid = np.zeros(n, dtype=np.int8)
     n_disagree = 0
-    for i in range(n):
-        if not tex.measurable[i]:
-            continue
+
+    def ring(i: int) -> list[LagEstimate]:
         o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
         w = tex.weights[i]
         pw = float(np.dot(w, acc.power[o0:o1]))
-        ests = [
+        return [
             lag_estimate(acc.cross[li, :, o0:o1], acc.n_pairs[li], w, pw, p)
             for li in range(len(acc.lags))
         ]
+
+    for i in range(n):
+        if not tex.measurable[i]:
+            continue
+        ests = ring(i)
         ch = consistent_lag(ests, acc.lags, dt_s, p.max_lag_disagreement)
         if ch is None:
             if any(e.ok for e in ests):
