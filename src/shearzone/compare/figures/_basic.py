@@ -21,6 +21,7 @@ from matplotlib.ticker import FixedLocator, FuncFormatter, NullFormatter, NullLo
 from shearzone._files import atomic_path
 
 from ..profile import erf_profile, fit_erf
+from ._runs import _profile_points
 
 __all__ = [
     "plot_omega0",
@@ -78,16 +79,9 @@ def plot_profiles(
     axes = np.atleast_1d(fig.subplots(rows_n, cols, squeeze=False)).ravel()
     for i, ds in enumerate(measured):
         ax = axes[i]
-        r = np.asarray(ds["r"], float)
-        w = np.asarray(ds["omega_norm"], float)
-        ok = np.isfinite(w)
-        if "valid" in ds:
-            ok &= np.asarray(ds["valid"]).astype(bool)
-        err = None
-        if "omega_err" in ds and "omega_drive" in ds.attrs:
-            err = np.asarray(ds["omega_err"], float)[ok] / abs(float(ds.attrs["omega_drive"]))
-        ax.errorbar(r[ok], w[ok], yerr=err, fmt="o", ms=2.0, color="C0", label="measured")
-        fit = fit_erf(r, w, valid=ok)
+        r, w, err = _profile_points(ds)
+        ax.errorbar(r, w, yerr=err, fmt="o", ms=2.0, color="C0", label="measured")
+        fit = fit_erf(r, w)
         if math.isfinite(fit.R_s_mm):
             rr = np.linspace(r.min(), r.max(), 400)
             ax.plot(
@@ -107,7 +101,7 @@ def plot_profiles(
                 label=f"model, mu_rel={float(model.attrs.get('mu_rel', math.nan)):.3g}",
             )
         # Scale to the rings outside 5 mm: the few-pixel rings at the axis scatter widely.
-        outer = ok & (r >= 5.0)
+        outer = r >= 5.0
         if outer.any():
             lo, hi = float(np.min(w[outer])), float(np.max(w[outer]))
             pad = 0.08 * max(hi - lo, 1e-6)

@@ -124,7 +124,10 @@ def pick_field_cases(models: Sequence[xr.Dataset]) -> list[xr.Dataset]:
                 opened,
                 key=lambda m: (
                     round(
-                        abs(attr(m, "fill_height_mm", 0) / attr(m, "split_radius_mm", 75) - 0.27), 2
+                        abs(
+                            attr(m, "fill_height_mm", 0) / attr(m, "split_radius_mm", 75) - H_REF_RC
+                        ),
+                        2,
                     ),
                     attr(m, "pressure_ratio", 0.0),
                     -attr(m, "mu_rel", 1.0),
