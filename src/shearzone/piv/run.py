@@ -78,15 +78,17 @@ def _calibration_errors(
 ) -> tuple[float, float]:
     """Standard errors of the scale (relative) and of each axis component (px) of `cal`.
 
-    A given scale is taken as exact unless the wall seen in the image denies it beyond three
-    of its standard errors; then the disagreement itself is the scale's error."""
+    A given scale is taken as exact while the wall seen in the image agrees with it within the
+    wall's own standard error; beyond that the disagreement is the scale's error (a scale 0.3 %
+    off is within three of the wall's errors at 500 px, not provably wrong, yet it moves the
+    shear zone's rings by more than their statistical errors: stability map, issue 9)."""
     scale = 0.0
     if cal.scale_source == "wall":
         scale = _wall_radius_rel_err(cal)
         scale = 0.0 if not np.isfinite(scale) else scale
     else:
         rel, rel_err = given_scale_check(cal, cell_radius_mm)
-        if np.isfinite(rel) and abs(rel) > 3.0 * rel_err:
+        if np.isfinite(rel) and abs(rel) > rel_err:
             scale = float(np.hypot(rel, rel_err))
     axis = 0.0
     if cal.center_source.endswith("+flow"):
