@@ -73,8 +73,11 @@ class PivParams:
     max_lag_frames : int or None
         Longest lag tried (frames); default: all lags that leave enough pairs.
     pair_step_fraction : float
-        Pairs of lag L start every ``max(1, round(L * pair_step_fraction))`` frames; long lags need
-        fewer pairs (they overlap heavily in time) and this bounds memory and work.
+        Pairs of lag L start every ``max(1, round(L * pair_step_fraction))`` frames. The sensor
+        noise of two pairs is independent however much they overlap in time, so at the noise
+        floor every pair counts (smooth bottom, 400 frames of 1000 px, 2 % noise: RMS 5.2e-5 with
+        1/8, 2.9e-5 with 1/64, in the same time, issue 9); the step bounds the work only for lags
+        of about 100 frames and more.
     n_blocks : int
         Number of consecutive blocks of pairs whose scatter gives ``omega_err``. A short video
         that cannot fill them uses fewer (down to 2, one pair each); the block error then has
@@ -156,7 +159,7 @@ class PivParams:
     prefilter_below_grain_px: float = 8.0
     max_wavelength_mm: float = 12.0
     max_lag_frames: int | None = None
-    pair_step_fraction: float = 1.0 / 8.0
+    pair_step_fraction: float = 1.0 / 64.0
     n_blocks: int = 8
     min_pairs_per_block: int = 2
     min_peak_strength: float = 0.15

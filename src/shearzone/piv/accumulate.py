@@ -3,7 +3,8 @@
 Every frame is unwrapped once about the axis (:func:`~shearzone.piv.polar.ring_spectra`) and
 turned into angular spectra of its polar rows. For each lag L of a doubling ladder (1, 2, 4, ...,
 :func:`lag_schedule`) pairs (t, t + L) are formed (all t for short lags; every
-``round(L * pair_step_fraction)``-th t for long ones, which overlap heavily in time anyway) and
+``round(L * pair_step_fraction)``-th t for very long ones: the sensor noise of two pairs is
+independent however much they overlap in time, so every pair counts at the noise floor) and
 their row-summed cross-power spectra are *accumulated* per ring and per block of consecutive
 pairs (:func:`block_plan`): the ensemble correlation. Only the spectra of frames still needed as
 the first frame of a future pair are kept, so memory does not grow with the video.
@@ -155,17 +156,17 @@ def lag_schedule(
     n_frames: int,
     *,
     max_lag: int | None = None,
-    pair_step_fraction: float = 1 / 8,
-    n_blocks: int = 8,
-    min_pairs_per_block: int = 2,
+    pair_step_fraction: float = PivParams.pair_step_fraction,
+    n_blocks: int = PivParams.n_blocks,
+    min_pairs_per_block: int = PivParams.min_pairs_per_block,
 ) -> list[tuple[int, int, int]]:
     """The lags tried and their pairs: ``(lag, step, n_pairs)`` for each lag.
 
     Lags double (1, 2, 4, 8, ...). Pairs of lag L are
     ``(t, t + L)`` for ``t = 0, step, 2 step, ...`` with ``step = max(1, round(L *
-    pair_step_fraction))`` (smaller when that
-    would leave too few pairs); a lag is kept only when its pairs fill every block with at least
-    `min_pairs_per_block`.
+    pair_step_fraction))`` (smaller when that would leave too few pairs; defaults: those of
+    :class:`~shearzone.piv.PivParams`); a lag is kept only when its pairs fill every block with
+    at least `min_pairs_per_block`.
     """
     out = []
     top = n_frames - 1 if max_lag is None else min(n_frames - 1, max_lag)
