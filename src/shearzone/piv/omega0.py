@@ -30,7 +30,7 @@ from ._params import PivParams
 from .accumulate import RingAccumulator
 from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
-from .uncertainty import chord_texture_error, texture_error
+from .uncertainty import combined_texture_error
 
 __all__ = ["DiskPeak", "Omega0", "disk_peak", "measure_omega0", "nonrigid_correction"]
 
@@ -254,11 +254,17 @@ def measure_omega0(
     )
     omega0 = sense * pk.omega_img + corr
     r0_eff = 0.8 * p.omega0_radius_mm  # the texture error's radius: the disk's outer part
-    e_tex = texture_error(omega0, r0_eff, grain_diameter_mm, texture_fraction)
-    if p.texture_chord_error > 0:
-        # the disk's outer rings, as a ring of the profile (uncertainty.ring_errors)
-        d_tex = grain_diameter_mm if texture_grain_mm is None else texture_grain_mm
-        e_chord = chord_texture_error(omega0, r0_eff, d_tex, p.ring_width_mm, p.texture_chord_error)
-        e_tex = max(float(e_tex), float(e_chord))
+    # the disk's outer rings, as a ring of the profile (uncertainty.ring_errors)
+    e_tex = float(
+        combined_texture_error(
+            omega0,
+            r0_eff,
+            grain_diameter_mm,
+            texture_fraction,
+            ring_width_mm=p.ring_width_mm,
+            chord_kappa=p.texture_chord_error,
+            texture_grain_mm=texture_grain_mm,
+        )
+    )
     err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)

@@ -23,6 +23,7 @@ __all__ = [
     "RingErrors",
     "calibration_error",
     "chord_texture_error",
+    "combined_texture_error",
     "grain_sampling_error",
     "ring_errors",
     "texture_error",
@@ -77,6 +78,30 @@ def chord_texture_error(
     r = np.asarray(r_mm, dtype=float)
     rows = min(1.0, math.sqrt(2.0) * d / float(ring_width_mm))
     return kappa * np.abs(omega) * (d / r) * np.sqrt(d / (2.0 * math.pi * r)) * rows
+
+
+def combined_texture_error(
+    omega,
+    r_mm,
+    grain_diameter_mm: float,
+    fraction: float,
+    *,
+    ring_width_mm: float,
+    chord_kappa: float = 0.0,
+    texture_grain_mm: float | None = None,
+):
+    """The texture term of omega's error: :func:`texture_error` and, when ``chord_kappa > 0``,
+    :func:`chord_texture_error`, the larger of the two (two descriptions of one error, texture
+    that does not turn: not both). Units of `omega`.
+
+    `texture_grain_mm` is the grain diameter (mm) of the chord term, the one the measured
+    texture scale implies (default `grain_diameter_mm`).
+    """
+    err = texture_error(omega, r_mm, grain_diameter_mm, fraction)
+    if chord_kappa > 0:
+        d_tex = grain_diameter_mm if texture_grain_mm is None else texture_grain_mm
+        err = np.maximum(err, chord_texture_error(omega, r_mm, d_tex, ring_width_mm, chord_kappa))
+    return err
 
 
 @dataclass(frozen=True)
@@ -147,12 +172,15 @@ def ring_errors(
     r_c = 0.5 * (edges_mm[:-1] + edges_mm[1:])
     w = np.diff(edges_mm)
     err_grain = grain_sampling_error(edges_mm, omega, valid, grain_diameter_mm=grain_diameter_mm)
-    err_texture = texture_error(omega, r_c, grain_diameter_mm, texture_fraction)
-    if chord_kappa > 0:
-        d_tex = grain_diameter_mm if texture_grain_mm is None else texture_grain_mm
-        chord = chord_texture_error(omega, r_c, d_tex, float(np.median(w)), chord_kappa)
-        # two descriptions of one error (texture that does not turn): the larger, not both
-        err_texture = np.maximum(err_texture, chord)
+    err_texture = combined_texture_error(
+        omega,
+        r_c,
+        grain_diameter_mm,
+        texture_fraction,
+        ring_width_mm=float(np.median(w)),
+        chord_kappa=chord_kappa,
+        texture_grain_mm=texture_grain_mm,
+    )
     err_cal = calibration_error(
         edges_mm,
         omega,
