@@ -57,7 +57,7 @@ def _wall_radius_rel_err(cal: Calibration) -> float:
     return sd_r / cal.wall_radius_px
 
 
-def given_scale_check(cal: Calibration, cell_radius_mm: float) -> tuple[float, float]:
+def _given_scale_check(cal: Calibration, cell_radius_mm: float) -> tuple[float, float]:
     """How far a given scale puts the wall seen in the image from ``cell_radius_mm``.
 
     Returns ``(rel, rel_err)``: ``R_px * mm_per_px / cell_radius_mm - 1`` and the wall's own
@@ -74,20 +74,21 @@ def given_scale_check(cal: Calibration, cell_radius_mm: float) -> tuple[float, f
 
 
 def _calibration_errors(
-    cal: Calibration, centre: dict[str, Any], cell_radius_mm: float
+    cal: Calibration, centre: dict[str, Any], scale_check: tuple[float, float]
 ) -> tuple[float, float]:
     """Standard errors of the scale (relative) and of each axis component (px) of `cal`.
 
     A given scale is taken as exact while the wall seen in the image agrees with it within the
-    wall's own standard error; beyond that the disagreement is the scale's error (a scale 0.3 %
-    off is within three of the wall's errors at 500 px, not provably wrong, yet it moves the
-    shear zone's rings by more than their statistical errors: stability map, issue 9)."""
+    wall's own standard error (`scale_check`, from :func:`_given_scale_check`); beyond that the
+    disagreement is the scale's error (a scale 0.3 % off is within three of the wall's errors at
+    500 px, not provably wrong, yet it moves the shear zone's rings by more than their
+    statistical errors: stability map, issue 9)."""
     scale = 0.0
     if cal.scale_source == "wall":
         scale = _wall_radius_rel_err(cal)
         scale = 0.0 if not np.isfinite(scale) else scale
     else:
-        rel, rel_err = given_scale_check(cal, cell_radius_mm)
+        rel, rel_err = scale_check
         if np.isfinite(rel) and abs(rel) > rel_err:
             scale = float(np.hypot(rel, rel_err))
     axis = 0.0
@@ -268,7 +269,7 @@ def run_piv(
         "omega0_radius_mm": float(params.omega0_radius_mm),
         **centre_attrs,
     }
-    rel, rel_err = given_scale_check(cal, exp.cell_radius_mm)
+    rel, rel_err = _given_scale_check(cal, exp.cell_radius_mm)
     if np.isfinite(rel):
         attrs.update(scale_check_rel=rel, scale_check_rel_err=rel_err)
         if abs(rel) > 3.0 * rel_err:
@@ -279,7 +280,7 @@ def run_piv(
                 "the given scale, with that disagreement in omega_err",
                 stacklevel=2,
             )
-    scale_err, axis_err = _calibration_errors(cal, centre_attrs, exp.cell_radius_mm)
+    scale_err, axis_err = _calibration_errors(cal, centre_attrs, (rel, rel_err))
     attrs.update(calibration_scale_rel_err=scale_err, calibration_axis_err_px=axis_err)
     ds = measure_profile(
         frames,
