@@ -342,9 +342,18 @@ def render_case(c: Case, folder: str | Path) -> Truth:
     ]
     if c.write_calibration:
         lines += [f"center_px = [{cx!r}, {cy!r}]", f"mm_per_px = {c.mm_per_px!r}"]
-    (folder / "experiment.toml").write_text("\n".join(lines) + "\n")
+    return write_experiment_and_truth(folder, c, (cx, cy), lines, n_grains=n)
+
+
+def write_experiment_and_truth(
+    folder: Path, c, center_px: tuple[float, float], toml_lines: list[str], *, n_grains: int
+) -> Truth:
+    """Write `toml_lines` as the folder's experiment.toml and return the exact truth of the
+    footage case `c` (any case with the fields of :class:`Truth`'s profile: fps, omega_drive,
+    mm_per_px, amplitude, R_s_mm, delta_mm, sense)."""
+    (folder / "experiment.toml").write_text("\n".join(toml_lines) + "\n")
     return Truth(
-        center_px=(cx, cy),
+        center_px=center_px,
         mm_per_px=c.mm_per_px,
         omega_drive=c.omega_drive,
         amplitude=c.amplitude,
@@ -352,7 +361,7 @@ def render_case(c: Case, folder: str | Path) -> Truth:
         delta_mm=c.delta_mm,
         omega0_norm=_omega0_norm(c.amplitude, c.R_s_mm, c.delta_mm),
         sense=c.sense,
-        n_grains=n,
+        n_grains=n_grains,
         folder=str(folder),
     )
 

@@ -31,7 +31,7 @@ from pathlib import Path
 import cv2
 import numba
 import numpy as np
-from independent_footage import Truth, _omega0_norm, omega_norm_true
+from independent_footage import Truth, omega_norm_true, write_experiment_and_truth
 from scipy import ndimage
 
 __all__ = ["DATA", "PhotoCase", "load_photo", "render_photo_case"]
@@ -170,16 +170,4 @@ def render_photo_case(c: PhotoCase, folder: str | Path) -> Truth:
         f"center_px = [{cx!r}, {cy!r}]",
         f"mm_per_px = {c.mm_per_px!r}",
     ]
-    (folder / "experiment.toml").write_text("\n".join(lines) + "\n")
-    return Truth(
-        center_px=(cx, cy),
-        mm_per_px=c.mm_per_px,
-        omega_drive=c.omega_drive,
-        amplitude=c.amplitude,
-        R_s_mm=c.R_s_mm,
-        delta_mm=c.delta_mm,
-        omega0_norm=_omega0_norm(c.amplitude, c.R_s_mm, c.delta_mm),
-        sense=c.sense,
-        n_grains=0,
-        folder=str(folder),
-    )
+    return write_experiment_and_truth(folder, c, (cx, cy), lines, n_grains=0)
