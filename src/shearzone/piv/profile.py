@@ -157,6 +157,7 @@ def measure_profile(
         axis_err_px=axis_err_px,
         chord_kappa=p.texture_chord_error,
         texture_grain_mm=grain_px * mm_per_px,
+        blur_mm=sigma * mm_per_px,
     )
     om0 = measure_omega0(
         acc,

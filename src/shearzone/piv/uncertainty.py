@@ -1,10 +1,12 @@
 """Uncertainty: the error terms of omega that the scatter of the blocks of pairs cannot see.
 
 The block scatter (:mod:`~shearzone.piv.rings`) sees noise and decorrelation, which change from
-block to block. Two errors are the same in every block and are added in quadrature:
+block to block. These errors are the same in every block and are added in quadrature:
 
 - grain sampling (:func:`grain_sampling_error`): a ring sees the grains that overlap it, whose
-  mean radius scatters about the ring centre, so omega scatters by its slope times that;
+  mean radius scatters about the ring centre, so omega scatters by its slope times that; and
+  those grains reach beyond the ring, so where omega is curved their average is off
+  (:func:`curvature_error`); the two make ``RingErrors.grains``;
 - grain texture (:func:`texture_error`): grains cut at a ring's edges are seen in part, and a
   grain's lamp-facing highlight translates with it instead of turning (``PivParams.texture_error``);
   for grains wider than a ring it is the chords of a few grains (:func:`chord_texture_error`,
@@ -24,6 +26,7 @@ __all__ = [
     "calibration_error",
     "chord_texture_error",
     "combined_texture_error",
+    "curvature_error",
     "grain_sampling_error",
     "ring_errors",
     "texture_error",
@@ -113,7 +116,8 @@ class RingErrors:
     blocks : ndarray
         From the scatter of blocks of pairs.
     grains : ndarray
-        From the finite number of grains in the ring (NaN where not valid).
+        From the grains the ring sees: their finite number and the curvature of omega over
+        them (NaN where not valid).
     texture : ndarray
         From the grains' texture (the larger of the highlight and the chord terms).
     calibration : ndarray
@@ -142,6 +146,7 @@ def ring_errors(
     axis_err_px: float = 0.0,
     chord_kappa: float = 0.0,
     texture_grain_mm: float | None = None,
+    blur_mm: float = 0.0,
 ) -> RingErrors:
     """All error terms of omega per ring (see the module notes); units of `omega`.
 
@@ -168,10 +173,17 @@ def ring_errors(
     texture_grain_mm : float, optional
         Grain diameter (mm) of the chord term: the one the measured texture scale implies;
         default `grain_diameter_mm`.
+    blur_mm : float
+        The prefilter's sigma (mm), for the curvature term (:func:`curvature_error`).
     """
     r_c = 0.5 * (edges_mm[:-1] + edges_mm[1:])
     w = np.diff(edges_mm)
-    err_grain = grain_sampling_error(edges_mm, omega, valid, grain_diameter_mm=grain_diameter_mm)
+    err_grain = np.hypot(
+        grain_sampling_error(edges_mm, omega, valid, grain_diameter_mm=grain_diameter_mm),
+        curvature_error(
+            edges_mm, omega, valid, grain_diameter_mm=grain_diameter_mm, blur_mm=blur_mm
+        ),
+    )
     err_texture = combined_texture_error(
         omega,
         r_c,
@@ -194,16 +206,93 @@ def ring_errors(
     return RingErrors(err_blocks, err_grain, err_texture, err_cal, total)
 
 
-def _slope(edges_mm: np.ndarray, omega: np.ndarray, ok: np.ndarray, d: float) -> np.ndarray:
-    """d omega / dr over about a grain diameter, the scale a ring actually averages over."""
+def _parabola(
+    edges_mm: np.ndarray, omega: np.ndarray, ok: np.ndarray, d: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Slope and half the curvature of omega at each ring, over about a grain diameter.
+
+    At each ring, the least-squares parabola ``a + b x + c x**2`` (x the radius from the ring's
+    centre) through the measured rings within ``kern`` ring widths of it (``kern`` the grain
+    diameter in ring widths, at least 1) gives b (d omega / dr) and c (half of d2 omega / dr2).
+    In the interior b is the symmetric difference over the window; a ring at the edge of the
+    measured part of the profile gets one-sided values at its own radius. Filling the unmeasured
+    rings by flat extrapolation, as before, flattened the slope there (issue 9: the first valid
+    rings of a fast outer tail, where omega halves across a 1 mm ring, read 3.5 sigma off with a
+    grain-sampling error 4 times too small). With fewer than three measured rings in reach, the
+    two nearest measured rings give b, and c is 0.
+    """
     r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
-    w = np.diff(edges_mm)
-    om = np.interp(r, r[ok], omega[ok])
-    kern = max(1, round(d / float(np.median(w))))
-    if kern > 1:
-        pad = np.pad(om, kern, mode="edge")
-        om = np.convolve(pad, np.ones(2 * kern + 1) / (2 * kern + 1), mode="same")[kern:-kern]
-    return np.gradient(om, r)
+    w = float(np.median(np.diff(edges_mm)))
+    kern = max(1, round(d / w))
+    half = kern * w * (1 + 1e-6)
+    slope = np.zeros(len(r))
+    curv = np.zeros(len(r))
+    rv, ov = r[ok], omega[ok]
+    for i, ri in enumerate(r):
+        m = np.abs(rv - ri) <= half
+        if m.sum() < 2:
+            m = np.zeros(len(rv), bool)
+            m[np.argsort(np.abs(rv - ri))[:2]] = True
+        x, y = rv[m] - ri, ov[m]
+        coef = np.polynomial.polynomial.polyfit(x, y, 2 if len(x) >= 3 else 1)
+        slope[i] = coef[1]
+        curv[i] = coef[2] if len(coef) > 2 else 0.0
+    return slope, curv
+
+
+def _slope(edges_mm: np.ndarray, omega: np.ndarray, ok: np.ndarray, d: float) -> np.ndarray:
+    """d omega / dr at each ring over about a grain diameter (:func:`_parabola`)."""
+    return _parabola(edges_mm, omega, ok, d)[0]
+
+
+def curvature_error(
+    edges_mm: np.ndarray,
+    omega: np.ndarray,
+    valid: np.ndarray,
+    *,
+    grain_diameter_mm: float,
+    blur_mm: float = 0.0,
+) -> np.ndarray:
+    """The bias of omega from its curvature over the grains a ring sees (units of `omega`).
+
+    A ring does not average omega over its own area, as a ring-averaged profile does, but over
+    the grains that overlap it, each turning rigidly at omega of its centre and weighted by the
+    texture it puts into the ring's rows: a window wider than the ring by a grain's radial
+    texture profile (for a disc of texture, weight by chord length, variance ``d**2 / 16``) and
+    by the blur of the sampling (the prefilter, variance ``blur_mm**2``). Where omega is curved
+    that wider average is off by ``c s**2`` (c half the curvature, s**2 the extra variance):
+    in the outer tail of the shear zone, where omega halves across a 1 mm ring, 2 mm grains read
+    about 10 % high (issue 9, 1024 px a frame: 11-12 % measured at r = 81.5 mm, where this gives
+    10 %). The same grains are seen in every block, so the block scatter cannot see it; it is
+    given as an error, not subtracted, since the texture profile of real grains (chord-weighted,
+    or rim-weighted with variance up to ``d**2 / 4``) is not known.
+
+    Parameters
+    ----------
+    edges_mm : ndarray, shape (n + 1,)
+        Ring edges (mm).
+    omega : ndarray, shape (n,)
+        Measured angular velocity (the result has its unit).
+    valid : ndarray, shape (n,)
+        1 where `omega` is measured.
+    grain_diameter_mm : float
+        Mean grain diameter d (mm).
+    blur_mm : float
+        Standard deviation of the blur of the sampling (mm): the prefilter's sigma.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The error per ring (NaN where not valid).
+    """
+    ok = valid == 1
+    out = np.full(len(omega), np.nan)
+    if ok.sum() < 3:
+        return out
+    _, curv = _parabola(edges_mm, omega, ok, grain_diameter_mm)
+    extra_var = grain_diameter_mm**2 / 16.0 + blur_mm**2
+    out[ok] = np.abs(curv[ok]) * extra_var
+    return out
 
 
 #: Error of omega per pixel of axis error, times r_px / |omega|: measured on rigid rotation at
