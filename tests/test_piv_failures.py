@@ -122,6 +122,28 @@ def test_search_range_boundary(tmp_path: Path, omega: float, inside: bool) -> No
     assert np.mean(np.abs(z[ok]) > 3) <= 0.05  # measured 0 on both sides
 
 
+@pytest.mark.parametrize("seed", [12, 17])
+def test_far_beyond_the_search_range_the_slow_tail_is_honest(tmp_path: Path, seed: int) -> None:
+    """1024 px a frame at r = 50 mm (the stability map's fastest point, 500 px at 0.44 mm/px,
+    2 mm grains): only the outer tail, r = 75-85 mm, is left valid, where omega halves across
+    each ring. On these two seeds 1 and 2 of 19 valid rings read beyond 3 sigma before the
+    grain-sampling slope at the edge of the measured rings and the curvature term were right
+    (z -3.5, +3.3, +3.2); measured now 0 of 19 on 12 seeds, largest |z| 2.5."""
+    cam = Camera(size_px=(500, 500), mm_per_px=0.44)
+    om = 1024 * 0.44 * 30.0 / (50.0 * float(ROUGH.omega_norm(np.array([50.0]))[0]))
+    f = _footage(tmp_path, "f", n_frames=30, camera=cam, scene=Scene(omega_drive=om), seed=seed)
+    truth = xr.open_dataset(f / "truth.nc")
+    ds = _quiet_run(
+        f,
+        center_px=(float(truth.center_px_x), float(truth.center_px_y)),
+        mm_per_px=float(truth.mm_per_px),
+    )
+    ok, z = _z(ds, f)
+    assert ok[ds.r.values < 70].sum() == 0  # beyond the search range: flagged, not measured
+    assert ok.sum() >= 10  # the tail is measured (19 valid rings)
+    assert np.mean(np.abs(z[ok]) > 3) <= 0.05
+
+
 def test_a_run_with_no_valid_ring_is_an_error(tmp_path: Path) -> None:
     # 60 rad/s: 2 rad a frame, beyond the search range at every lag and at every radius that
     # holds grains turning with the drive; what still reads is only the static outer region
