@@ -58,3 +58,15 @@ def test_overlay_marks_wall_axis_and_rings(run):
     assert any("ring edge" in lab for lab in labels)
     assert fig.axes[0].get_xlabel() == "x (px)"
     assert piv_summary_line(ds).startswith("omega0/Omega = ")
+
+
+def test_summary_line_says_whether_a_given_scale_was_checked(run):
+    """A given scale is checked against the wall when the wall is found; when it is not (small
+    or blurred footage), the line says the check could not run instead of staying silent."""
+    ds = xr.load_dataset(run[2])
+    ds.attrs.update(scale_source="given", scale_check_rel=0.0012, scale_check_rel_err=0.0018)
+    assert "the wall reads +0.12 +- 0.18 % off it" in piv_summary_line(ds)
+    del ds.attrs["scale_check_rel"], ds.attrs["scale_check_rel_err"]
+    assert "not checked: the wall was not found" in piv_summary_line(ds)
+    ds.attrs["scale_source"] = "wall"
+    assert "checked" not in piv_summary_line(ds)

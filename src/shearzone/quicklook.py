@@ -34,8 +34,22 @@ def _source(ds: xr.Dataset, key: str) -> str:
     return _SOURCES.get(v, v)
 
 
+def _scale_check_note(ds: xr.Dataset) -> str:
+    """How a given scale compared with the wall seen in the image (empty if not given)."""
+    if str(ds.attrs.get("scale_source", "")) != "given":
+        return ""
+    rel = float(ds.attrs.get("scale_check_rel", math.nan))
+    err = float(ds.attrs.get("scale_check_rel_err", math.nan))
+    if not math.isfinite(rel):
+        return " (not checked: the wall was not found in the image)"
+    return f" (the wall reads {100 * rel:+.2f} +- {100 * err:.2f} % off it)"
+
+
 def piv_summary_line(ds: xr.Dataset) -> str:
     """One line: omega0/Omega with its error, rings valid, axis and scale and where they came from.
+
+    A given scale says how the wall seen in the image agrees with it, or that it could not be
+    checked (no wall found: small or blurred footage).
 
     Parameters
     ----------
@@ -52,7 +66,7 @@ def piv_summary_line(ds: xr.Dataset) -> str:
     return (
         f"omega0/Omega = {o0:.4g} +- {o0e:.2g}; {int(valid.sum())}/{valid.size} rings valid; "
         f"axis ({cx:.1f}, {cy:.1f}) px {_source(ds, 'center_source')}; "
-        f"scale {s:.4g} mm/px {_source(ds, 'scale_source')}"
+        f"scale {s:.4g} mm/px {_source(ds, 'scale_source')}{_scale_check_note(ds)}"
     )
 
 
