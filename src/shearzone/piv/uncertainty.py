@@ -222,21 +222,49 @@ def _parabola(
     two nearest measured rings give b, and c is 0.
     """
     r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    n = len(r)
     w = float(np.median(np.diff(edges_mm)))
     kern = max(1, round(d / w))
     half = kern * w * (1 + 1e-6)
-    slope = np.zeros(len(r))
-    curv = np.zeros(len(r))
+    okf = ok.astype(float)
+    y = np.where(ok, omega, 0.0)
+    # normal equations of the weighted parabola at every ring at once: sums over the rings
+    # within +-kern places (rings are equally wide, so those are the ones within `half`)
+    mom = np.zeros((5, n))
+    rhs = np.zeros((3, n))
+    for off in range(-kern, kern + 1):
+        lo, hi = max(0, -off), min(n, n - off)
+        i = np.arange(lo, hi)
+        j = i + off
+        x = r[j] - r[i]
+        m = okf[j] * (np.abs(x) <= half)
+        xp = np.ones_like(x)
+        for k in range(5):
+            mom[k, i] += m * xp
+            if k < 3:
+                rhs[k, i] += m * xp * y[j]
+            xp = xp * x
+    count = mom[0]
+    slope = np.zeros(n)
+    curv = np.zeros(n)
+    full = count >= 3
+    if full.any():
+        a_mat = np.stack(
+            [
+                np.stack([mom[0], mom[1], mom[2]], -1),
+                np.stack([mom[1], mom[2], mom[3]], -1),
+                np.stack([mom[2], mom[3], mom[4]], -1),
+            ],
+            -2,
+        )[full]
+        coef = np.linalg.solve(a_mat, rhs.T[full][..., None])[..., 0]
+        slope[full], curv[full] = coef[:, 1], coef[:, 2]
     rv, ov = r[ok], omega[ok]
-    for i, ri in enumerate(r):
-        m = np.abs(rv - ri) <= half
-        if m.sum() < 2:
-            m = np.zeros(len(rv), bool)
-            m[np.argsort(np.abs(rv - ri))[:2]] = True
-        x, y = rv[m] - ri, ov[m]
-        coef = np.polynomial.polynomial.polyfit(x, y, 2 if len(x) >= 3 else 1)
-        slope[i] = coef[1]
-        curv[i] = coef[2] if len(coef) > 2 else 0.0
+    for i in np.flatnonzero(~full):
+        # fewer than three measured rings in reach: the line through the two nearest ones
+        near = np.argsort(np.abs(rv - r[i]))[:2]
+        if len(near) == 2 and rv[near[1]] != rv[near[0]]:
+            slope[i] = (ov[near[1]] - ov[near[0]]) / (rv[near[1]] - rv[near[0]])
     return slope, curv
 
 
