@@ -167,7 +167,8 @@ def speed(quick: bool, tmp: Path) -> list[dict[str, Any]]:
         out = tmp / f"speed{size[0]}_{noise}"
         cam = Camera(size_px=size)
         look = Look() if noise is None else Look(read_noise=noise)
-        synthesize(out, ROUGH, n_frames=n, camera=cam, look=look, seed=7, progress=False)
+        if not (out / "truth.nc").exists():  # made before (``--footage DIR``): the same seed
+            synthesize(out, ROUGH, n_frames=n, camera=cam, look=look, seed=7, progress=False)
         truth = xr.open_dataset(out / "truth.nc")
         center = (float(truth.center_px_x), float(truth.center_px_y))
         mmpp = float(truth.mm_per_px)
@@ -224,8 +225,14 @@ def main(quick: bool) -> str:
 
 if __name__ == "__main__":
     if "--speed" in sys.argv:  # the speed part alone
-        with tempfile.TemporaryDirectory(prefix="bench_piv_") as tmp:
-            rows = speed("--quick" in sys.argv, Path(tmp))
+        # --footage DIR keeps the footage there and reuses it (make it once, time it often)
+        keep = sys.argv[sys.argv.index("--footage") + 1] if "--footage" in sys.argv else None
+        if keep is not None:
+            Path(keep).mkdir(parents=True, exist_ok=True)
+            rows = speed("--quick" in sys.argv, Path(keep))
+        else:
+            with tempfile.TemporaryDirectory(prefix="bench_piv_") as tmp:
+                rows = speed("--quick" in sys.argv, Path(tmp))
         save("piv_speed", rows)
         print(markdown(rows))
     else:

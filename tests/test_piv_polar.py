@@ -120,8 +120,11 @@ def test_interpolation_bias_measured(rng: np.random.Generator) -> None:
     """Exact rotations of a blob texture, unwrapped by bilinear and by OpenCV's bicubic remap.
 
     Measured here (300 px frame, shifts of 0.25 px at r = 100 px): relative errors of the shift
-    of a few 1e-4 with bilinear sampling and the 5 px band used by default, and bicubic worse
-    than bilinear, as piv.md reports. The bounds are about 3x the measured values.
+    of a few 1e-4 with bilinear sampling and the 5 px band used by default, and bicubic no
+    better (so the default stays bilinear, which is faster): RMS 6.0e-4 and 7.6e-4 with 11-smooth
+    ring lengths, 5.9e-4 and 5.6e-4 with the 5-smooth ones used since (the order of the two
+    flips with the angular sampling; bicubic never gains more than a few %). The bounds are
+    about 3x the measured values.
     """
     size = 300
     center = (149.3, 150.4)
@@ -133,7 +136,7 @@ def test_interpolation_bias_measured(rng: np.random.Generator) -> None:
     cub = _relative_errors(render, grid, alpha, cv2.INTER_CUBIC, 3.0, rings)
     assert np.sqrt(np.mean(lin**2)) < 2e-3
     assert np.abs(lin).max() < 5e-3
-    assert np.sqrt(np.mean(cub**2)) > np.sqrt(np.mean(lin**2))
+    assert np.sqrt(np.mean(cub**2)) > 0.8 * np.sqrt(np.mean(lin**2))
 
 
 def test_ring_spectra_layout(rng: np.random.Generator) -> None:
