@@ -14,10 +14,12 @@ offset). This is the "refine around the current shift" idea taken to its limit.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numba
 import numpy as np
+import scipy.fft
 
 __all__ = ["PeakResult", "correlation_peak", "refine_peak", "refine_peaks"]
 
@@ -48,18 +50,36 @@ class PeakResult:
     converged: bool
 
 
+#: Terms between exact cos/sin evaluations in :func:`_newton`'s rotation recurrence: its rounding
+#: grows by about 1e-16 a term, so phases stay within ~1e-14 of the exact ones.
+_RESYNC = 32
+
+
 @numba.njit(cache=True, nogil=True)
-def _newton(cr, ci, k, phi, dphi):  # pragma: no cover - numba
-    """Refine a maximum of f(phi) = sum cr cos(k phi) - ci sin(k phi) near `phi`."""
+def _newton(cr, ci, phi, dphi):  # pragma: no cover - numba
+    """Refine a maximum of f(phi) = sum_k cr[k] cos(k phi) - ci[k] sin(k phi) near `phi`
+    (k = 0, 1, 2, ...: the index).
+
+    cos(k phi) and sin(k phi) come from rotating by phi term by term (a complex multiply
+    instead of two transcendental calls; 5-10 times faster at the ring lengths used), re-anchored
+    on exact values every ``_RESYNC`` terms.
+    """
     step = 1.0
+    n = len(cr)
     for _ in range(30):
         d1 = 0.0
         d2 = 0.0
-        for j in range(len(k)):
-            c = np.cos(k[j] * phi)
-            s = np.sin(k[j] * phi)
-            d1 += k[j] * (-cr[j] * s - ci[j] * c)
-            d2 += k[j] * k[j] * (-cr[j] * c + ci[j] * s)
+        c1 = np.cos(phi)
+        s1 = np.sin(phi)
+        c = 1.0
+        s = 0.0
+        for j in range(n):
+            if j % _RESYNC == 0:
+                c = np.cos(j * phi)
+                s = np.sin(j * phi)
+            d1 += j * (-cr[j] * s - ci[j] * c)
+            d2 += j * j * (-cr[j] * c + ci[j] * s)
+            c, s = c * c1 - s * s1, s * c1 + c * s1
         if not d2 < 0:
             return phi, False
         step = -d1 / d2
@@ -113,13 +133,13 @@ def _outside_lobe_max(f, j):  # pragma: no cover - numba
 
 
 @numba.njit(cache=True, nogil=True)
-def _newton_rows(cr, ci, k, phi0, dphi):  # pragma: no cover - numba
+def _newton_rows(cr, ci, phi0, dphi):  # pragma: no cover - numba
     """:func:`_newton` from `phi0` on every row of ``cr + i ci``."""
     n = cr.shape[0]
     phi = np.empty(n)
     ok = np.zeros(n, dtype=np.bool_)
     for b in range(n):
-        phi[b], ok[b] = _newton(cr[b], ci[b], k, phi0, dphi)
+        phi[b], ok[b] = _newton(cr[b], ci[b], phi0, dphi)
     return phi, ok
 
 
@@ -128,10 +148,9 @@ def refine_peaks(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: floa
 
     Returns ``(phi, converged)``, arrays of shape (n,); the same numbers as row by row.
     """
-    k = np.arange(cross.shape[1], dtype=float)
     wc = weights * cross
     return _newton_rows(
-        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phi0), float(dphi)
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), float(phi0), float(dphi)
     )
 
 
@@ -140,12 +159,22 @@ def refine_peak(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float
 
     Returns ``(phi, converged)``.
     """
-    k = np.arange(len(cross), dtype=float)
     wc = weights * cross
     phi, ok = _newton(
-        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phi0), float(dphi)
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), float(phi0), float(dphi)
     )
     return float(phi), bool(ok)
+
+
+@functools.lru_cache(maxsize=512)
+def _grid(m: int, lim: float) -> tuple[np.ndarray, np.ndarray]:
+    """The coarse grid's angles (rad, in [-pi, pi)) and the mask of those beyond `lim`."""
+    phis = np.arange(m) * (2 * np.pi / m)
+    phis[phis >= np.pi] -= 2 * np.pi
+    phis.flags.writeable = False
+    outside = np.abs(phis) > lim
+    outside.flags.writeable = False
+    return phis, outside
 
 
 def correlation_peak(
@@ -178,16 +207,18 @@ def correlation_peak(
     """
     nk = len(cross)
     wc = weights * cross
-    m = max(64, 2 * oversample * nk)
+    # a 5-smooth grid length: an arbitrary 8 n_k can hold a large prime factor, which made the
+    # inverse FFT several times slower (half the peak search's time at 2000 px)
+    m = scipy.fft.next_fast_len(max(64, 2 * oversample * nk), real=True)
+    m += m % 2
     spec = np.zeros(m // 2 + 1, dtype=complex)
     spec[:nk] = wc
-    f = np.fft.irfft(spec, n=m) * (m / 2.0)  # = sum_k w Re(C e^{i k phi}) for k >= 1 terms
+    f = scipy.fft.irfft(spec, n=m) * (m / 2.0)  # = sum_k w Re(C e^{i k phi}) for k >= 1 terms
     dphi = 2 * np.pi / m
-    phis = np.arange(m) * dphi
-    phis[phis >= np.pi] -= 2 * np.pi
     lim = max_shift_fraction * 2 * np.pi
-    inrange = np.abs(phis) <= lim
-    fr = np.where(inrange, f, -np.inf)
+    phis, outside = _grid(m, lim)
+    fr = f.copy()
+    fr[outside] = -np.inf
     j = int(np.argmax(fr))
     fmax = f[j]
     if not (fmax > 0 and np.isfinite(fmax) and norm > 0):
@@ -196,9 +227,15 @@ def correlation_peak(
     ratio = float(max(best, 0.0) / fmax) if n_rest else 0.0
     k = np.arange(nk, dtype=float)
     phi, ok = _newton(
-        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), k, float(phis[j]), dphi
+        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), float(phis[j]), dphi
     )
-    at_edge = abs(phis[j]) >= lim - dphi or abs(phi) > lim
+    # at the edge: the in-range maximum sits on the range's edge, or the highest peak of the
+    # whole turn lies beyond the range (then what is in range is a side lobe)
+    at_edge = (
+        abs(phis[j]) >= lim - dphi
+        or abs(phi) > lim
+        or bool(outside.any() and np.max(f[outside]) > fmax)
+    )
     c, s = np.cos(k * phi), np.sin(k * phi)
     peak = float(np.dot(wc.real, c) - np.dot(wc.imag, s))
     return PeakResult(float(phi), peak / norm, ratio, bool(at_edge), bool(ok))
