@@ -269,7 +269,7 @@ def run(quick: bool, tmp: Path, with_peers: bool = True) -> list[dict[str, Any]]
     rows: list[dict[str, Any]] = []
     made: dict[tuple, Path] = {}
     r_bounds = _r_bounds()
-    longest = max(axes["frames"])
+    longest = max(axes.get("frames") or (0,))
     for knob, values in axes.items():
         for v in values:
             p = replace(base, **{knob: v})
