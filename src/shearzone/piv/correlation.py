@@ -166,6 +166,32 @@ def refine_peak(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float
     return float(phi), bool(ok)
 
 
+@numba.njit(cache=True, nogil=True)
+def _in_range_argmax(f, outside):  # pragma: no cover - numba
+    """Index of the largest `f` where not `outside` (the first if tied), and the largest `f`
+    where `outside` (-inf if none)."""
+    j = -1
+    best = -np.inf
+    out_max = -np.inf
+    for i in range(len(f)):
+        if outside[i]:
+            if f[i] > out_max:
+                out_max = f[i]
+        elif j < 0 or f[i] > best:
+            best = f[i]
+            j = i
+    return max(j, 0), out_max
+
+
+@numba.njit(cache=True, nogil=True)
+def _value(cr, ci, phi):  # pragma: no cover - numba
+    """f(phi) = sum_k cr[k] cos(k phi) - ci[k] sin(k phi), k the index."""
+    v = 0.0
+    for j in range(len(cr)):
+        v += cr[j] * np.cos(j * phi) - ci[j] * np.sin(j * phi)
+    return v
+
+
 @functools.lru_cache(maxsize=512)
 def _grid(m: int, lim: float) -> tuple[np.ndarray, np.ndarray]:
     """The coarse grid's angles (rad, in [-pi, pi)) and the mask of those beyond `lim`."""
@@ -217,25 +243,16 @@ def correlation_peak(
     dphi = 2 * np.pi / m
     lim = max_shift_fraction * 2 * np.pi
     phis, outside = _grid(m, lim)
-    fr = f.copy()
-    fr[outside] = -np.inf
-    j = int(np.argmax(fr))
+    j, out_max = _in_range_argmax(f, outside)
     fmax = f[j]
     if not (fmax > 0 and np.isfinite(fmax) and norm > 0):
         return PeakResult(np.nan, np.nan, np.nan, False, False)
     best, n_rest = _outside_lobe_max(f, j)
     ratio = float(max(best, 0.0) / fmax) if n_rest else 0.0
-    k = np.arange(nk, dtype=float)
-    phi, ok = _newton(
-        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), float(phis[j]), dphi
-    )
+    cr, ci = np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag)
+    phi, ok = _newton(cr, ci, float(phis[j]), dphi)
     # at the edge: the in-range maximum sits on the range's edge, or the highest peak of the
     # whole turn lies beyond the range (then what is in range is a side lobe)
-    at_edge = (
-        abs(phis[j]) >= lim - dphi
-        or abs(phi) > lim
-        or bool(outside.any() and np.max(f[outside]) > fmax)
-    )
-    c, s = np.cos(k * phi), np.sin(k * phi)
-    peak = float(np.dot(wc.real, c) - np.dot(wc.imag, s))
+    at_edge = abs(phis[j]) >= lim - dphi or abs(phi) > lim or out_max > fmax
+    peak = _value(cr, ci, phi)
     return PeakResult(float(phi), peak / norm, ratio, bool(at_edge), bool(ok))

@@ -28,6 +28,7 @@ A ring is measured at all only when it holds texture
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -53,6 +54,7 @@ __all__ = [
 ]
 
 
+@functools.lru_cache(maxsize=256)
 def _dof_factor(n_used: int, n_nominal: int) -> float:
     """Ratio of Student's t one-sigma factors for n_used blocks against the nominal number."""
     if n_used >= n_nominal:
@@ -123,11 +125,12 @@ def lag_estimate(
         if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1):
             shifts.append(phi)
     nbk = len(shifts)
-    err = (
-        float(np.std(shifts, ddof=1) / math.sqrt(nbk) * _dof_factor(nbk, p.n_blocks))
-        if nbk >= 2
-        else np.nan
-    )
+    if nbk >= 2:
+        mean = math.fsum(shifts) / nbk
+        sd = math.sqrt(math.fsum((x - mean) ** 2 for x in shifts) / (nbk - 1))
+        err = sd / math.sqrt(nbk) * _dof_factor(nbk, p.n_blocks)
+    else:
+        err = np.nan
     ok = (
         not pk.at_edge
         and pk.strength >= p.min_peak_strength
