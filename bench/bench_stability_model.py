@@ -7,7 +7,9 @@ or a flag in the result) or ``silently wrong`` (an answer off its independent tr
 - ``d/R_c`` (narrow band, H = 0.4 R_c, default stencil): surface radius r_end against the
   continuum ray solver (:func:`shearzone.model.continuum_band`); right within 0.01 R_c, the
   accuracy the default stencil is chosen for (``model/params.py``). The narrow band states no
-  error, so an answer further off is silently wrong.
+  error, so an answer further off is silently wrong unless the lattice is marked coarse (fewer
+  than ``VERIFIED_SITES_ACROSS_SPLIT`` sites across the split: a warning, ``coarse_lattice`` in
+  model.nc), which makes it flagged.
 - ``H/R_c`` across the transition (narrow band, d = R_c / 100): open or closed as the continuum
   says (:func:`shearzone.model.continuum_transition`), and r_end within 0.02 R_c when open.
   Within 0.01 of the transition both are nearly equal in dissipation, so either answer is right.
@@ -30,6 +32,7 @@ Rows go to ``bench/results/stability_model.json``, a chart per knob to
 from __future__ import annotations
 
 import sys
+import warnings
 from pathlib import Path
 from typing import Any
 
@@ -59,7 +62,10 @@ def coarse_lattice(quick: bool) -> list[dict[str, Any]]:
     for n in (200, 100, 37.5, 20, 10, 5) if not quick else (100, 20, 5):
         d = RC / n
         try:
-            b = narrow_band(ModelParameters(fill_height_mm=x * RC, grain_diameter_mm=d, refine=1))
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                p = ModelParameters(fill_height_mm=x * RC, grain_diameter_mm=d, refine=1)
+                b = narrow_band(p)
         except ShearzoneError as exc:
             rows.append({"knob": "d/R_c", "value": 1 / n, "error": np.nan, "class": "flagged",
                          "note": str(exc)[:120]})  # fmt: skip
@@ -70,8 +76,10 @@ def coarse_lattice(quick: bool) -> list[dict[str, Any]]:
                 "knob": "d/R_c",
                 "value": 1 / n,
                 "error": err,
-                "class": "right" if abs(err) <= 0.01 else "silently wrong",
-                "note": "",
+                "class": "right"
+                if abs(err) <= 0.01
+                else ("flagged" if p.coarse_lattice else "silently wrong"),
+                "note": "; ".join(str(w.message) for w in caught)[:120],
             }
         )
     return rows

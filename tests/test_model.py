@@ -382,6 +382,8 @@ def _segment_integral(lat: Lattice, a: int, k: int) -> float:
     return float(0.5 * length * np.sum(w * r**2 * p))
 
 
+# a coarse lattice on purpose (25 sites across the split at refine 1): the weights, not the band
+@pytest.mark.filterwarnings("ignore:the path lattice has")
 @pytest.mark.parametrize(
     "field, refine", [("grain", 1), ("grain", 3), ("smooth", 1), ("smooth", 2)]
 )

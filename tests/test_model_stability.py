@@ -7,9 +7,13 @@ from 0 to 10 with charts is ``bench/bench_stability_model.py``.)
 
 from __future__ import annotations
 
-import numpy as np
+import dataclasses
+import warnings
 
-from shearzone.model import solve_model
+import numpy as np
+import pytest
+
+from shearzone.model import ModelParameters, solve_model
 
 
 def test_frictionless_bottom_does_not_turn_the_surface() -> None:
@@ -35,3 +39,19 @@ def test_compare_notes_a_model_with_too_short_chains(tmp_path) -> None:
     path = run_model(tmp_path / "m.nc", fill_height_mm=20.25, bands=30, burn_in=20, seed=5)
     (row,) = run_compare([path])
     assert "shorter than 50 autocorrelation times" in row["notes"]
+
+
+@pytest.mark.parametrize(("sites", "coarse"), [(37.5, False), (20.0, True)])
+def test_a_lattice_coarser_than_verified_is_flagged(sites: float, coarse: bool) -> None:
+    """The narrow band's surface radius is measured within 0.01 R_c of the continuum from 37.5
+    sites across the split (bench_stability_model: 0.009 R_c at most) but 0.012 R_c off at 20
+    and 10, where it used to be silent: there a warning says so and model.nc marks it."""
+    p = ModelParameters(fill_height_mm=0.4 * 75.0, grain_diameter_mm=75.0 / sites, refine=1)
+    assert p.coarse_lattice is coarse
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds = solve_model(narrow=True, **dataclasses.asdict(p))
+    said = [w for w in caught if "sites across the split" in str(w.message)]
+    assert bool(said) is coarse
+    assert ds.attrs["coarse_lattice"] == int(coarse)
+    assert ds.attrs["sites_across_split"] == pytest.approx(sites)

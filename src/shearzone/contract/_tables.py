@@ -212,6 +212,16 @@ MODEL = FileContract(
         Attribute("pressure_ratio", "1", "P/P0", "nonneg"),
         Attribute("grain_diameter_mm", "mm", "grain size d (the strength cells)", "positive"),
         Attribute("refine", "1", "path-lattice nodes per grain m", "positive", False),
+        Attribute(
+            "sites_across_split", "1", "path-lattice sites across R_c, R_c m / d", "positive", False
+        ),
+        Attribute(
+            "coarse_lattice",
+            "1",
+            "1 when under 37.5 sites across R_c (not verified)",
+            "nonneg",
+            False,
+        ),
         Attribute("strength_field", "text", "smooth, grain or site", "text", False),
         Attribute("distribution", "text", "P(mu) of the strengths", "text", False),
         Attribute("mu_shape", "1", "gamma shape of P(mu) (gamma only)", "positive", False),

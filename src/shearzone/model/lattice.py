@@ -44,6 +44,7 @@ for free).
 from __future__ import annotations
 
 import math
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -51,7 +52,7 @@ import numpy as np
 
 from shearzone.contract import OMEGA0_RADIUS_MM
 
-from .params import ModelParameters
+from .params import VERIFIED_SITES_ACROSS_SPLIT, ModelParameters
 
 
 def stencil_offsets(k: int) -> np.ndarray:
@@ -92,7 +93,16 @@ class Lattice:
 
     @classmethod
     def build(cls, params: ModelParameters) -> Lattice:
-        """Lay out the lattice for `params`."""
+        """Lay out the lattice for `params` (a warning when it is coarser than verified)."""
+        if params.coarse_lattice:
+            warnings.warn(
+                f"the path lattice has {params.sites_across_split:.1f} sites across the split "
+                f"radius (grain_diameter_mm {params.grain_diameter_mm:g}, refine "
+                f"{params.nodes_per_grain}); the band's surface radius is verified within 0.01 "
+                f"R_c only from {VERIFIED_SITES_ACROSS_SPLIT:g} sites (measured 0.012 R_c off at "
+                "10-20): raise refine (--refine) for a finer lattice",
+                stacklevel=3,
+            )
         d = params.grain_diameter_mm
         m = params.nodes_per_grain
         n_c = round(params.split_radius_mm / d)

@@ -23,6 +23,13 @@ DEFAULT_STENCIL = 3
 #: Fewest lattice sites allowed between the axis and the split.
 MIN_SITES_ACROSS_SPLIT = 10
 
+#: Path-lattice sites across the split radius from which the narrow band's surface radius is
+#: measured within 0.01 R_c of the continuum ray solver (``bench/bench_stability_model.py``,
+#: H = 0.4 R_c, K = 3: 200, 100 and 37.5 sites within 0.009 R_c; 20 and 10 sites 0.012 R_c off,
+#: unflagged until 2026-12-18). A coarser lattice is warned of and marked in model.nc
+#: (``coarse_lattice = 1``): its answer is not verified to that accuracy.
+VERIFIED_SITES_ACROSS_SPLIT = 37.5
+
 #: Largest path-lattice spacing d / m the default refinement allows (mm), from
 #: ``bench/bench_model_convergence.py`` (smooth field, calibrated reading, K = 3, the paper's cell
 #: R_c = 75 mm): at d = 2 mm, m = 1 (spacing 2 mm) misses the partial-slip omega0 by 20-50 %
@@ -358,10 +365,22 @@ class ModelParameters:
         """hP = P / (rho g) = pressure_ratio * H, in mm of grain column."""
         return self.pressure_ratio * self.fill_height_mm
 
+    @property
+    def sites_across_split(self) -> float:
+        """Path-lattice sites across the split radius, ``R_c / (d / m)`` (1)."""
+        return self.split_radius_mm / self.grain_diameter_mm * self.nodes_per_grain
+
+    @property
+    def coarse_lattice(self) -> bool:
+        """Fewer sites across the split than :data:`VERIFIED_SITES_ACROSS_SPLIT`."""
+        return self.sites_across_split < VERIFIED_SITES_ACROSS_SPLIT * (1 - 1e-9)
+
     def attrs(self) -> dict[str, float | int | str]:
         """The parameters as netCDF global attributes."""
         out = {k: (float(v) if isinstance(v, float) else v) for k, v in asdict(self).items()}
         out["refine"] = self.nodes_per_grain  # the m used (netCDF has no None)
+        out["sites_across_split"] = float(self.sites_across_split)
+        out["coarse_lattice"] = int(self.coarse_lattice)
         return out
 
 
