@@ -22,13 +22,27 @@ valid rings with centres in 5..95 mm and the error of omega0, for
   the flicker (one gain per frame, negligible information). The gradient is taken by FFT
   (:func:`spectral_gradient`), as the band-limited image's own.
 
+The bound counts only the pixels whose centres lie in the ring. :func:`oracle_estimate` checks
+it: an efficient estimator that knows the texture, run on the same frames, scatters at the bound
+(still frames, 1000 px, 2 % noise, seeds 302-307: RMS of error over bound 0.98 +- 0.03 over the
+rings). Read one pixel more each side and it scatters at 0.82 of it: bilinear sampling and a
+prefilter read pixels just outside a ring, so an unbiased estimator may undercut this bound a
+little. The RMS over the rings 5..95 mm is dominated by the innermost rings, whose bound is
+largest (errors grow as r^-1.5 inwards), so one seed's RMS scatters by 10-30 %; the ring-by-ring
+ratio to the bound (``*_over_bound_rms``) is the steadier measure of efficiency.
+
 Targets (issue 9): at 2 % noise and 1 % flicker on 1000 x 1000 px, smooth bottom RMS <= 5e-5,
 still frames <= 1e-4, and clearly ahead of the plain ring cross-correlation. The chart goes to
 ``bench/results/noise_floor.png``, the rows to ``bench/results/noise_floor.json``.
+
+``--still-study`` (:func:`still_study`) runs the still case on six seeds beside slow rigid
+rotations (omega/Omega = 1e-3 and 1e-2) to tell a locked peak (biased towards zero shift) from an
+efficient one; rows in ``bench/results/noise_floor_still_study*.json``.
 """
 
 from __future__ import annotations
 
+import shutil
 import sys
 import tempfile
 import time
@@ -115,6 +129,90 @@ def spectral_gradient(img: np.ndarray, pad: int = 32) -> tuple[np.ndarray, np.nd
     return gy, gx
 
 
+def oracle_estimate(
+    frames: np.ndarray,
+    clean: np.ndarray,
+    look: Look,
+    *,
+    center_px: tuple[float, float],
+    mm_per_px: float,
+    r_bounds: np.ndarray,
+    fps: float,
+    omega_drive: float,
+    widen_px: float = 0.0,
+    bit_depth: int = 8,
+) -> np.ndarray:
+    """omega/Omega per ring of an efficient estimator that knows the texture: the bound's check.
+
+    Per ring (the pixels whose centres lie in ``[a - widen_px, b + widen_px)``, in px) and frame
+    t, a weighted least-squares fit of the frame to ``g_t clean + theta_t r g_theta`` (weights
+    1 / pixel variance, as :func:`oracle_bound`) gives the frame's gain g_t and small rotation
+    theta_t (rad); omega is the least-squares slope of theta_t over t. For rigid motion that is
+    small against a grain this estimator is unbiased and its variance is the bound's, so on
+    still frames ``RMS(error / bound)`` over the rings is 1 if the bound is right; with
+    ``widen_px > 0`` it shows how much an estimator that also reads the pixels just outside a
+    ring (as bilinear sampling and a prefilter do) may undercut the bound of the ring's own.
+
+    Parameters
+    ----------
+    frames : ndarray, shape (n_frames, rows, columns)
+        The frames (counts).
+    clean : ndarray
+        The noise- and flicker-free frame 0 (counts), the texture the estimator knows.
+    look : Look
+        Sets the pixel variance (fractions of full scale).
+    center_px, mm_per_px, r_bounds, fps, omega_drive
+        As :func:`oracle_bound` (px, mm/px, mm, 1/s, rad/s).
+    widen_px : float
+        Pixels read beyond each ring edge (px).
+
+    Returns
+    -------
+    ndarray
+        omega/Omega per ring (1), sense of the image's angle (clockwise on screen).
+    """
+    full = 2.0**bit_depth - 1
+    img = clean.astype(np.float64) / full
+    gy, gx = spectral_gradient(img)
+    h, w = img.shape
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
+    dx, dy = xx - center_px[0], yy - center_px[1]
+    r_g = dx * gy - dy * gx
+    var = look.read_noise**2 + look.shot_noise * np.clip(img, 0, None) + 1.0 / (12 * full**2)
+    r_px = np.hypot(dx, dy)
+    n = frames.shape[0]
+    t = np.arange(n, dtype=np.float64) - (n - 1) / 2.0
+    out = np.full(len(r_bounds), np.nan)
+    for i, (a, b) in enumerate(r_bounds):
+        m = (r_px >= a / mm_per_px - widen_px) & (r_px < b / mm_per_px + widen_px)
+        if m.sum() < 3:
+            continue
+        sw = 1.0 / np.sqrt(var[m])
+        design = np.stack([img[m] * sw, r_g[m] * sw], axis=1)
+        obs = (frames[:, m].astype(np.float64) / full * sw[None, :]).T
+        coef = np.linalg.lstsq(design, obs, rcond=None)[0]
+        # d/dtheta of the texture turned by theta (image sense) is -r g_theta: hence the sign
+        theta = -coef[1] / coef[0]  # rad, image sense, relative to frame 0
+        out[i] = np.sum(t * theta) / np.sum(t * t) * fps / abs(omega_drive)
+    return out
+
+
+def _rms_over_bound(err: np.ndarray, bound: np.ndarray, mask: np.ndarray) -> float:
+    """RMS over the rings in `mask` of the error in units of the bound (1: efficient)."""
+    m = mask & np.isfinite(err) & np.isfinite(bound) & (bound > 0)
+    return float(np.sqrt(np.mean((err[m] / bound[m]) ** 2))) if m.any() else float("nan")
+
+
+def _weighted_mean(name: str, err: np.ndarray, bound: np.ndarray, mask: np.ndarray) -> dict:
+    """Mean error over the rings in `mask` weighted by 1 / bound^2, and its standard error."""
+    m = mask & np.isfinite(err) & np.isfinite(bound) & (bound > 0)
+    w = 1.0 / bound[m] ** 2
+    return {
+        f"{name}_wmean_err": float(np.sum(w * err[m]) / np.sum(w)),
+        f"{name}_wmean_se": float(1.0 / np.sqrt(np.sum(w))),
+    }
+
+
 def _gauss_peak(c: np.ndarray) -> float:
     """Sub-sample position of the largest value of circular `c` (three-point Gaussian fit)."""
     k = int(np.argmax(c))
@@ -185,12 +283,47 @@ def plain_ring_xcorr(
 
 
 def run_case(
-    case: str, noise: float, size: tuple[int, int], tmp: Path, seed: int
+    case: str,
+    noise: float,
+    size: tuple[int, int],
+    tmp: Path,
+    seed: int,
+    *,
+    profile: ErfProfile | None = None,
+    oracle: bool = False,
 ) -> dict[str, Any]:
-    profile, n = CASES[case]
+    """One row: ours, the plain correlation and the bound on one synthetic footage.
+
+    Parameters
+    ----------
+    case : str
+        A key of :data:`CASES` (its profile and frame count), or any label with `profile`.
+    noise : float
+        Read noise (fraction of full scale).
+    size : (int, int)
+        Frame size (px).
+    tmp : Path
+        Where the footage is written.
+    seed : int
+        Seed of the footage.
+    profile : ErfProfile, optional
+        The surface profile instead of the case's (60 frames unless the case has its own).
+    oracle : bool
+        Also run :func:`oracle_estimate` (rigid motion only; reads all frames into memory).
+
+    Returns
+    -------
+    dict
+        RMS errors of omega/Omega over the valid rings 5..95 mm (``*_rms``), the same in units
+        of the bound ring by ring (``*_over_bound_rms``, 1: efficient; the plain RMS is
+        dominated by the innermost rings, whose bound is largest, so it scatters more from seed to
+        seed than this), mean errors (``*_mean_err``), omega0 errors, lags and times.
+    """
+    base, n = CASES.get(case, (None, 60))
+    profile = profile or base
     look = Look(read_noise=noise, flicker=FLICKER)
     cam = Camera(size_px=size)
-    folder = tmp / f"{case}_{noise:g}"
+    folder = tmp / f"{case}_{noise:g}_{seed}"
     synthesize(folder, profile, n_frames=n, camera=cam, look=look, seed=seed, progress=False)
     truth = xr.open_dataset(folder / "truth.nc")
     t0 = time.perf_counter()
@@ -236,15 +369,34 @@ def run_case(
     e_plain = plain - ring_true
     fin = np.isfinite(e_plain) & sel
     tr0 = float(truth.omega0_norm)
+    extra: dict[str, Any] = {}
+    if oracle:
+        frames = np.stack([np.asarray(f) for f in FrameSequence(folder)])
+        kw = dict(center_px=center, mm_per_px=mmpp, r_bounds=ds.r_bounds.values, fps=fps)
+        sense = -1.0 if str(truth.attrs["rotation_sense_on_screen"]) == "ccw" else 1.0
+        for wid, name in ((0.0, "oracle"), (1.0, "oracle_widened_1px")):
+            est = sense * oracle_estimate(frames, clean, look, omega_drive=om, widen_px=wid, **kw)
+            e_or = est - ring_true
+            extra[f"{name}_rms"] = float(np.sqrt(np.nanmean(e_or[sel] ** 2)))
+            extra[f"{name}_over_bound_rms"] = _rms_over_bound(e_or, bound, sel)
+        del frames
     return {
         "case": case,
         "noise": noise,
         "frames": n,
+        "seed": seed,
         "ours_rms": float(np.sqrt(np.mean(err[ok] ** 2))),
         "ours_valid": float(ok.sum() / sel.sum()),
         "plain_rms": float(np.sqrt(np.mean(e_plain[fin] ** 2))),
         "bound_rms": float(np.sqrt(np.nanmean(bound[sel] ** 2))),
         "ours_over_bound": float(np.sqrt(np.mean(err[ok] ** 2) / np.nanmean(bound[ok] ** 2))),
+        "ours_over_bound_rms": _rms_over_bound(err, bound, ok),
+        "plain_over_bound_rms": _rms_over_bound(e_plain, bound, fin),
+        "ours_mean_err": float(np.mean(err[ok])),
+        "plain_mean_err": float(np.mean(e_plain[fin])),
+        **_weighted_mean("ours", err, bound, ok),
+        **_weighted_mean("plain", e_plain, bound, fin),
+        **extra,
         "ours_omega0_err": float(ds.omega0_norm) - tr0,
         "ours_omega0_stated": float(ds.omega0_err) / om,
         "plain_omega0_err": plain0 - tr0,
@@ -253,6 +405,71 @@ def run_case(
         "ours_seconds": t_ours,
         "plain_seconds": t_plain,
     }
+
+
+STUDY_AMPLITUDES = (0.0, 1e-3, 1e-2)
+STUDY_SEEDS = (302, 303, 304, 305, 306, 307)
+
+
+def still_study(
+    size: tuple[int, int] = (1000, 1000),
+    seeds: tuple[int, ...] = STUDY_SEEDS,
+    amplitudes: tuple[float, ...] = STUDY_AMPLITUDES,
+    n_motion_seeds: int = 3,
+) -> list[dict[str, Any]]:
+    """Still frames over several seeds, and slow rigid rotations: is the bound right, and does
+    either estimator lock on zero shift?
+
+    At 2 % noise, 60 frames: amplitude 0 (still, with :func:`oracle_estimate`) on every seed of
+    `seeds`, and rigid rotations at omega/Omega = each other amplitude (``ErfProfile`` with R_s
+    far outside the cell: at 1e-3 the shift per 32-frame lag is 0.003 px at 5 mm and 0.06 px at
+    95 mm) on the first `n_motion_seeds`. A correlation locked on zero shift would read a slow
+    rotation low: ``*_wmean_err / amplitude`` (inverse-variance weighted over the rings) is that
+    relative bias, with ``*_wmean_se / amplitude`` its standard error.
+    """
+    rows = []
+    with tempfile.TemporaryDirectory(prefix="bench_still_") as tmp:
+        for amp in amplitudes:
+            prof = ErfProfile(amplitude=0.0) if amp == 0 else ErfProfile(2000.0, 10.0, amp)
+            for seed in seeds if amp == 0 else seeds[:n_motion_seeds]:
+                label = "still" if amp == 0 else f"rigid_{amp:g}"
+                row = run_case(label, 0.02, size, Path(tmp), seed, profile=prof, oracle=amp == 0)
+                row["amplitude"] = amp
+                for k in ("ours", "plain"):
+                    row[f"{k}_rel_bias"] = row[f"{k}_wmean_err"] / amp if amp else float("nan")
+                    row[f"{k}_rel_bias_se"] = row[f"{k}_wmean_se"] / amp if amp else float("nan")
+                rows.append(row)
+                print(row, file=sys.stderr, flush=True)
+                shutil.rmtree(Path(tmp) / f"{label}_0.02_{seed}", ignore_errors=True)
+    return rows
+
+
+def study_summary(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Per amplitude: RMS pooled over seeds (root of the mean square), the mean over seeds of the
+    ring-by-ring RMS in units of the bound (with its standard error), and the relative bias."""
+    out = []
+    for amp in dict.fromkeys(r["amplitude"] for r in rows):
+        rs = [r for r in rows if r["amplitude"] == amp]
+        row: dict[str, Any] = {"amplitude": amp, "seeds": len(rs)}
+        names = ["ours", "plain", "bound"] + (["oracle", "oracle_widened_1px"] if amp == 0 else [])
+        for k in names:
+            v = np.array([r[f"{k}_rms"] for r in rs])
+            row[f"{k}_rms_pooled"] = float(np.sqrt(np.mean(v**2)))
+            row[f"{k}_rms_seed_sd"] = float(np.std(v, ddof=1)) if len(v) > 1 else float("nan")
+            if k != "bound":
+                q = np.array([r[f"{k}_over_bound_rms"] for r in rs])
+                row[f"{k}_over_bound"] = float(q.mean())
+                row[f"{k}_over_bound_se"] = (
+                    float(q.std(ddof=1) / np.sqrt(len(q))) if len(q) > 1 else float("nan")
+                )
+        if amp:
+            for k in ("ours", "plain"):
+                row[f"{k}_rel_bias"] = float(np.mean([r[f"{k}_rel_bias"] for r in rs]))
+                row[f"{k}_rel_bias_se"] = float(
+                    np.sqrt(np.sum([r[f"{k}_rel_bias_se"] ** 2 for r in rs])) / len(rs)
+                )
+        out.append(row)
+    return out
 
 
 def plot(rows: list[dict[str, Any]]):
@@ -302,5 +519,19 @@ def main(quick: bool = False) -> str:
     return markdown(rows)
 
 
+def main_study(quick: bool = False) -> str:
+    """Run :func:`still_study`; save its rows and summary; return the summary table."""
+    size = (500, 500) if quick else (1000, 1000)
+    rows = still_study(size, seeds=STUDY_SEEDS[:3] if quick else STUDY_SEEDS)
+    summary = study_summary(rows)
+    save("noise_floor_still_study", rows)
+    save("noise_floor_still_study_summary", summary)
+    keys = list(dict.fromkeys(k for r in summary for k in r))
+    return markdown([{k: r.get(k, float("nan")) for k in keys} for r in summary])
+
+
 if __name__ == "__main__":
-    print(main(quick="--quick" in sys.argv))
+    if "--still-study" in sys.argv:
+        print(main_study(quick="--quick" in sys.argv))
+    else:
+        print(main(quick="--quick" in sys.argv))
