@@ -124,7 +124,7 @@ def accumulate_pairs(
 
     Parameters
     ----------
-    cross : ndarray of complex128, shape (n_targets, grid.ring_offset[-1])
+    cross : ndarray of complex64 or complex128, shape (n_targets, grid.ring_offset[-1])
         Accumulators; pair j adds to row ``target[j]``.
     power : ndarray of float64, shape (grid.ring_offset[-1],)
         Power accumulator of the later frames.
@@ -268,7 +268,10 @@ def accumulate_rings(
             "two blocks whose scatter gives the error) are needed"
         )
     nrs = int(grid.ring_offset[-1])
-    cross = np.zeros((len(sched), nb, nrs), dtype=np.complex128)
+    # accumulated in complex64 (the products are of complex64 spectra; a sum of a few hundred
+    # rounds at ~1e-7 of itself, far below the noise of any peak), returned as complex128: the
+    # per-frame pass reads and writes half the bytes (measured 3.4 -> 2.3 ms a 2000 px frame)
+    cross = np.zeros((len(sched), nb, nrs), dtype=np.complex64)
     n_pairs = np.zeros((len(sched), nb), dtype=np.int64)
     power = np.zeros(nrs, dtype=np.float64)
 
@@ -334,7 +337,7 @@ def accumulate_rings(
     return RingAccumulator(
         grid=grid,
         lags=np.array([s[0] for s in sched], dtype=np.int64),
-        cross=cross,
+        cross=cross.astype(np.complex128),
         n_pairs=n_pairs,
         power=power / n_frames,
         n_frames=n_frames,
