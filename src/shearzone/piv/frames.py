@@ -180,6 +180,12 @@ class FrameSequence:
         first = self._read_raw(0)
         self.shape: tuple[int, int] = (int(first.shape[0]), int(first.shape[1]))
         self.dtype = first.dtype
+        # the first frame is read by the start-up of a run (texture spectrum, order and axis
+        # checks) and again by the reading threads: kept, decoded once (read-only, as shared)
+        self._first = to_gray(first)
+        if self._first is first:
+            self._first = first.copy()
+        self._first.flags.writeable = False
 
     def __len__(self) -> int:
         return len(self._indices)
@@ -218,6 +224,8 @@ class FrameSequence:
         if not -len(self) <= i < len(self):
             raise IndexError(i)
         i %= len(self)
+        if i == 0:
+            return self._first
         return self._checked(i, self._read_raw(i))
 
     def _iter_video(self) -> Iterator[np.ndarray]:
