@@ -21,7 +21,14 @@ import numba
 import numpy as np
 import scipy.fft
 
-__all__ = ["PeakResult", "correlation_peak", "refine_peak", "refine_peaks"]
+__all__ = [
+    "PeakResult",
+    "correlation_peak",
+    "correlation_peaks",
+    "refine_peak",
+    "refine_peaks",
+    "refine_peaks_grid",
+]
 
 
 @dataclass(frozen=True)
@@ -143,6 +150,38 @@ def _newton_rows(cr, ci, phi0, dphi):  # pragma: no cover - numba
     return phi, ok
 
 
+@numba.njit(cache=True, nogil=True)
+def _newton_grid(cr, ci, phi0, use, dphi):  # pragma: no cover - numba
+    """:func:`_newton` on every row ``[l, b]`` of ``cr + i ci`` (shape (n_l, n_b, n_k)) where
+    ``use[l, b]``, from ``phi0[l]``; NaN and False elsewhere."""
+    n_l, n_b = cr.shape[0], cr.shape[1]
+    phi = np.full((n_l, n_b), np.nan)
+    ok = np.zeros((n_l, n_b), dtype=np.bool_)
+    for a in range(n_l):
+        for b in range(n_b):
+            if use[a, b]:
+                phi[a, b], ok[a, b] = _newton(cr[a, b], ci[a, b], phi0[a], dphi)
+    return phi, ok
+
+
+def refine_peaks_grid(
+    cross: np.ndarray, weights: np.ndarray, phi0: np.ndarray, use: np.ndarray, dphi: float
+):
+    """:func:`refine_peak` on every row ``cross[l, b]`` (shape (n_l, n_b, n_k)) where
+    ``use[l, b]``, started at ``phi0[l]``, in one call; the same numbers as row by row.
+
+    Returns ``(phi, converged)``, arrays of shape (n_l, n_b) (NaN and False where not used).
+    """
+    wc = weights * cross
+    return _newton_grid(
+        np.ascontiguousarray(wc.real),
+        np.ascontiguousarray(wc.imag),
+        np.asarray(phi0, dtype=float),
+        np.asarray(use, dtype=np.bool_),
+        float(dphi),
+    )
+
+
 def refine_peaks(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float):
     """:func:`refine_peak` on every row of `cross` (shape (n, n_k)), in one call.
 
@@ -231,28 +270,54 @@ def correlation_peak(
     -------
     PeakResult
     """
-    nk = len(cross)
+    return correlation_peaks(
+        cross[None, :],
+        weights,
+        np.array([norm], dtype=float),
+        max_shift_fraction=max_shift_fraction,
+        oversample=oversample,
+    )[0]
+
+
+def correlation_peaks(
+    cross: np.ndarray,
+    weights: np.ndarray,
+    norm: np.ndarray,
+    *,
+    max_shift_fraction: float = 0.25,
+    oversample: int = 4,
+) -> list[PeakResult]:
+    """:func:`correlation_peak` of every row of `cross` (shape (n, n_k)), one inverse FFT for
+    all; `norm` has shape (n,). The same numbers as row by row."""
+    n, nk = cross.shape
     wc = weights * cross
     # a 5-smooth grid length: an arbitrary 8 n_k can hold a large prime factor, which made the
     # inverse FFT several times slower (half the peak search's time at 2000 px)
     m = scipy.fft.next_fast_len(max(64, 2 * oversample * nk), real=True)
     m += m % 2
-    spec = np.zeros(m // 2 + 1, dtype=complex)
-    spec[:nk] = wc
-    f = scipy.fft.irfft(spec, n=m) * (m / 2.0)  # = sum_k w Re(C e^{i k phi}) for k >= 1 terms
+    spec = np.zeros((n, m // 2 + 1), dtype=complex)
+    spec[:, :nk] = wc
+    # = sum_k w Re(C e^{i k phi}) for k >= 1 terms
+    f_all = scipy.fft.irfft(spec, n=m, axis=1) * (m / 2.0)
     dphi = 2 * np.pi / m
     lim = max_shift_fraction * 2 * np.pi
     phis, outside = _grid(m, lim)
-    j, out_max = _in_range_argmax(f, outside)
-    fmax = f[j]
-    if not (fmax > 0 and np.isfinite(fmax) and norm > 0):
-        return PeakResult(np.nan, np.nan, np.nan, False, False)
-    best, n_rest = _outside_lobe_max(f, j)
-    ratio = float(max(best, 0.0) / fmax) if n_rest else 0.0
-    cr, ci = np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag)
-    phi, ok = _newton(cr, ci, float(phis[j]), dphi)
-    # at the edge: the in-range maximum sits on the range's edge, or the highest peak of the
-    # whole turn lies beyond the range (then what is in range is a side lobe)
-    at_edge = abs(phis[j]) >= lim - dphi or abs(phi) > lim or out_max > fmax
-    peak = _value(cr, ci, phi)
-    return PeakResult(float(phi), peak / norm, ratio, bool(at_edge), bool(ok))
+    cr_all, ci_all = np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag)
+    out = []
+    for row in range(n):
+        f = f_all[row]
+        j, out_max = _in_range_argmax(f, outside)
+        fmax = f[j]
+        if not (fmax > 0 and np.isfinite(fmax) and norm[row] > 0):
+            out.append(PeakResult(np.nan, np.nan, np.nan, False, False))
+            continue
+        best, n_rest = _outside_lobe_max(f, j)
+        ratio = float(max(best, 0.0) / fmax) if n_rest else 0.0
+        cr, ci = cr_all[row], ci_all[row]
+        phi, ok = _newton(cr, ci, float(phis[j]), dphi)
+        # at the edge: the in-range maximum sits on the range's edge, or the highest peak of
+        # the whole turn lies beyond the range (then what is in range is a side lobe)
+        at_edge = abs(phis[j]) >= lim - dphi or abs(phi) > lim or out_max > fmax
+        peak = _value(cr, ci, phi)
+        out.append(PeakResult(float(phi), peak / norm[row], ratio, bool(at_edge), bool(ok)))
+    return out

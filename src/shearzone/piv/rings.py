@@ -38,7 +38,7 @@ import scipy.stats
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
-from .correlation import correlation_peak, refine_peaks
+from .correlation import correlation_peaks, refine_peaks_grid
 from .texture import RingTexture, ring_texture
 
 __all__ = [
@@ -49,6 +49,7 @@ __all__ = [
     "confirmed",
     "consistent_lag",
     "lag_estimate",
+    "lag_estimates",
     "measure_rings",
     "rotation_sense",
 ]
@@ -109,18 +110,56 @@ def lag_estimate(
         ``sum_k w(k) P(k)`` of one frame.
     p : PivParams
     """
-    total = cross_blocks.sum(axis=0)
-    npt = int(npairs.sum())
-    if npt == 0 or power <= 0:
-        return LagEstimate(np.nan, np.nan, np.nan, np.nan, False)
-    pk = correlation_peak(total, weights, npt * power, max_shift_fraction=p.max_shift_fraction)
+    return lag_estimates(cross_blocks[None], npairs[None], weights, power, p)[0]
+
+
+def lag_estimates(
+    cross: np.ndarray,
+    npairs: np.ndarray,
+    weights: np.ndarray,
+    power: float,
+    p: PivParams,
+) -> list[LagEstimate]:
+    """:func:`lag_estimate` at every lag of one ring at once (one inverse FFT for all lags).
+
+    `cross` has shape (n_lags, n_blocks, n_k) and `npairs` (n_lags, n_blocks); the same numbers
+    as lag by lag.
+    """
+    n_lags = cross.shape[0]
+    total = cross.sum(axis=1)
+    npt = npairs.sum(axis=1)
+    out: list[LagEstimate | None] = [None] * n_lags
+    live = [li for li in range(n_lags) if npt[li] != 0 and power > 0]
+    for li in range(n_lags):
+        if li not in live:
+            out[li] = LagEstimate(np.nan, np.nan, np.nan, np.nan, False)
+    if not live:
+        return out  # type: ignore[return-value]
+    norms = np.array([float(npt[li]) * power for li in live])
+    peaks = correlation_peaks(total[live], weights, norms, max_shift_fraction=p.max_shift_fraction)
+    # every block of every lag with a peak, refined in one call
+    nk = cross.shape[2]
+    dphi = 2 * np.pi / max(64, 8 * nk)
+    phi0 = np.zeros(n_lags)
+    use = np.zeros(npairs.shape, dtype=bool)
+    for li, pk in zip(live, peaks, strict=True):
+        if pk.converged and np.isfinite(pk.shift_rad):
+            phi0[li] = pk.shift_rad
+            use[li] = npairs[li] != 0
+    phis, oks = refine_peaks_grid(cross, weights, phi0, use, dphi)
+    for li, pk in zip(live, peaks, strict=True):
+        out[li] = _block_scatter(phis[li][use[li]], oks[li][use[li]], cross.shape[1], nk, pk, p)
+    return out  # type: ignore[return-value]
+
+
+def _block_scatter(
+    phis: np.ndarray, oks: np.ndarray, n_blocks: int, nk: int, pk, p: PivParams
+) -> LagEstimate:
+    """The blocks' shifts refined from the ensemble peak `pk` (`phis`, converged `oks`), their
+    scatter and the validity."""
     if not (pk.converged and np.isfinite(pk.shift_rad)):
         return LagEstimate(np.nan, np.nan, pk.strength, pk.ratio, False)
-    nk = len(total)
-    dphi = 2 * np.pi / max(64, 8 * nk)
     shifts = []
-    used = np.flatnonzero(npairs != 0)
-    phis, oks = refine_peaks(cross_blocks[used], weights, pk.shift_rad, dphi)
     for phi, ok in zip(phis.tolist(), oks.tolist(), strict=True):
         if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1):
             shifts.append(phi)
@@ -135,7 +174,7 @@ def lag_estimate(
         not pk.at_edge
         and pk.strength >= p.min_peak_strength
         and pk.ratio <= p.max_peak_ratio
-        and nbk >= max(2, (cross_blocks.shape[0] + 1) // 2)
+        and nbk >= max(2, (n_blocks + 1) // 2)
         and np.isfinite(err)
         and err > 0
     )
@@ -326,10 +365,7 @@ def measure_rings(acc: RingAccumulator, *, dt_s: float, params: PivParams | None
         o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
         w = tex.weights[i]
         pw = float(np.dot(w, acc.power[o0:o1]))
-        return [
-            lag_estimate(acc.cross[li, :, o0:o1], acc.n_pairs[li], w, pw, p)
-            for li in range(len(acc.lags))
-        ]
+        return lag_estimates(acc.cross[:, :, o0:o1], acc.n_pairs, w, pw, p)
 
     for i in range(n):
         if not tex.measurable[i]:
