@@ -13,11 +13,20 @@ model it follows) for real texture: instead of rendered spheres, the surface is 
   whose grains keep their radius).
 - Kinematics: ``omega(r) = Omega A erfc((r - R_s) / delta) / 2`` (``omega_norm_true`` of
   ``independent_footage``).
+- Cell wall (optional, ``wall`` other than ``"none"``): the photograph is the grain surface
+  only inside r < R (``cell_radius_mm``); from R to R + W (``wall_width_mm``) a stationary ring,
+  beyond it the table, with the levels of ``independent_footage``'s walls (``bright``: ring
+  0.85 with a 2 % fine texture, table 0.04; ``dark``: ring 0.07, table 0.45 with 2 %;
+  ``similar``: ring 0.42 with 6 %, table 0.25; the fine texture is Gaussian noise smoothed
+  over 1.2 px, static). The photograph is cut at R: grains are not whole there, as a real
+  photograph cut by a wall of radius R shows the parts of the grains inside it. The edge is
+  area-sampled (each sub-sample is either photo or wall), so R is exact in pixel-centre
+  coordinates. Without a wall the photograph fills the frame, as before.
 - Optics and sensor: 4 x 4 supersampled pixels, each sub-sample at its own instant inside the
-  exposure (stratified), Gaussian read noise and a per-frame global flicker, 8-bit
-  quantisation.
-- Files: ``frame1.png ... frameN.png`` and ``experiment.toml`` with the axis and the scale (the
-  photographs show no cell wall to calibrate on).
+  exposure (stratified), an optional Gaussian lens blur (``psf_sigma_px``), Gaussian read
+  noise and a per-frame global flicker, 8-bit quantisation.
+- Files: ``frame1.png ... frameN.png`` and ``experiment.toml``, with the axis and the scale
+  unless ``write_calibration`` is False (then PIV must find them from the wall).
 
 :func:`render_photo_case` writes a folder and returns a :class:`independent_footage.Truth`.
 """
@@ -66,6 +75,11 @@ class PhotoCase:
     sense: str = "cw"  # on screen (first row at the top)
     grain_diameter_mm: float = 2.0  # nominal, written to experiment.toml
     supersample: int = 4  # sub-samples per pixel along each axis
+    wall: str = "none"  # none | bright | dark | similar (levels of independent_footage)
+    cell_radius_mm: float = 100.0  # R: where the photograph ends and the wall begins
+    wall_width_mm: float = 8.0  # the ring's visible width (then the table)
+    write_calibration: bool = True  # False: no center_px / mm_per_px in experiment.toml
+    psf_sigma_px: float = 0.0  # Gaussian lens blur (px); 0: none
     exposure_frac: float = 0.5  # exposure time / frame interval
     read_noise: float = 0.01  # Gaussian, fraction of full scale
     flicker: float = 0.005  # per-frame global gain, relative RMS
@@ -84,18 +98,30 @@ def _bspline3(t):  # pragma: no cover (numba)
     return 0.0
 
 
+#: The walls' grey levels (fractions of full scale): ring, its fine texture's relative RMS,
+#: table beyond; those of ``independent_footage._static_layers``.
+WALL_LEVELS = {
+    "bright": (0.85, 0.02, 0.04),
+    "dark": (0.07, 0.0, 0.45),
+    "similar": (0.42, 0.06, 0.25),
+}
+
+
 @numba.njit(cache=True)
-def _render(coef, pcx, pcy, r_photo, th, om, tk, out):  # pragma: no cover (numba)
-    """Mean over sub-samples of the B-spline interpolant with coefficients `coef`.
+def _render(coef, pcx, pcy, r_photo, th, om, tk, r_lim, out):  # pragma: no cover (numba)
+    """Sum over sub-samples, divided by their number, of the B-spline interpolant `coef`.
 
     r_photo, th, om: (n_px, S) radius (photo px), angle (rad) and signed angular velocity
-    (rad/s) of each sub-sample; tk: (S,) its instant (s); out: (n_px,) the pixel values.
+    (rad/s) of each sub-sample; tk: (S,) its instant (s); r_lim: sub-samples at r_photo >=
+    r_lim (the wall) add nothing; out: (n_px,) the pixel values.
     """
     h, w = coef.shape
     n_px, S = r_photo.shape
     for p in range(n_px):
         tot = 0.0
         for k in range(S):
+            if r_photo[p, k] >= r_lim:
+                continue
             a = th[p, k] - om[p, k] * tk[k]
             x = pcx + r_photo[p, k] * math.cos(a)
             y = pcy + r_photo[p, k] * math.sin(a)
@@ -120,6 +146,26 @@ def _padded_coefficients(photo: np.ndarray, radius_px: float) -> tuple[np.ndarra
     pad = max(0, math.ceil(radius_px - min(h, w) / 2) + 4)
     big = np.pad(photo, pad, mode="symmetric")
     return ndimage.spline_filter(big, order=3, mode="mirror"), float(pad)
+
+
+def _wall_image(c: PhotoCase, r_px: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """The static wall and table, area-sampled: (n, n) sums over sub-samples at r >= R, / S.
+
+    r_px: (n, n, S) sub-sample radii (px). Zero where the photograph covers the pixel.
+    """
+    if c.wall == "none":
+        return np.zeros(r_px.shape[:2])
+    if c.wall not in WALL_LEVELS:
+        raise ValueError(f"unknown wall {c.wall!r}")
+    ring, fine_rms, table = WALL_LEVELS[c.wall]
+    n = r_px.shape[0]
+    fine = cv2.GaussianBlur(rng.normal(0, 1, (n, n)), (0, 0), 1.2)
+    fine /= fine.std() + 1e-12
+    r_in = c.cell_radius_mm / c.mm_per_px
+    r_out = (c.cell_radius_mm + c.wall_width_mm) / c.mm_per_px
+    f_ring = ((r_px >= r_in) & (r_px < r_out)).mean(axis=2)
+    f_table = (r_px >= r_out).mean(axis=2)
+    return f_ring * ring * (1 + fine_rms * fine) + f_table * table * (1 + 0.02 * fine)
 
 
 def render_photo_case(c: PhotoCase, folder: str | Path) -> Truth:
@@ -152,12 +198,16 @@ def render_photo_case(c: PhotoCase, folder: str | Path) -> Truth:
     r_photo = (r_px / c.zoom).reshape(n * n, S)
     th = th.reshape(n * n, S)
     om = (sgn * om).reshape(n * n, S)
+    wall = _wall_image(c, r_px, rng)
+    r_lim = np.inf if c.wall == "none" else c.cell_radius_mm / c.mm_per_px / c.zoom
     out = np.empty(n * n)
     for f in range(c.n_frames):
         # each sub-sample at its own instant in the exposure (a fresh stratified permutation)
         tk = f * dt + c.exposure_frac * dt * ((rng.permutation(S) + rng.random(S)) / S - 0.5)
-        _render(coef, pcx, pcy, r_photo, th, om, tk, out)
-        sig = out.reshape(n, n)
+        _render(coef, pcx, pcy, r_photo, th, om, tk, r_lim, out)
+        sig = out.reshape(n, n) + wall
+        if c.psf_sigma_px > 0:
+            sig = cv2.GaussianBlur(sig, (0, 0), c.psf_sigma_px)
         sig = sig * (1 + c.flicker * rng.normal()) + rng.normal(0, c.read_noise, sig.shape)
         img = np.clip(np.round(sig * 255), 0, 255).astype(np.uint8)
         name = folder / f"frame{f + 1}.png"
@@ -167,7 +217,8 @@ def render_photo_case(c: PhotoCase, folder: str | Path) -> Truth:
         f"fps = {c.fps!r}",
         f"omega_drive = {c.omega_drive!r}",
         f"grain_diameter_mm = {c.grain_diameter_mm!r}",
-        f"center_px = [{cx!r}, {cy!r}]",
-        f"mm_per_px = {c.mm_per_px!r}",
+        f"cell_radius_mm = {c.cell_radius_mm!r}",
     ]
+    if c.write_calibration:
+        lines += [f"center_px = [{cx!r}, {cy!r}]", f"mm_per_px = {c.mm_per_px!r}"]
     return write_experiment_and_truth(folder, c, (cx, cy), lines, n_grains=0)
