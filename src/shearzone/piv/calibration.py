@@ -4,14 +4,16 @@ The cell radius R is "where the grains end and the wall begins" (interface.md), 
 wall looks like: bright, dark, or about as bright as the grains. :func:`find_wall` chains
 
 1. the coarse circle from the grain texture (:mod:`~shearzone.piv.wall_texture`): the grains
-   are the textured region, good to 1-3 px;
-2. the fine edge (:mod:`~shearzone.piv.wall_edge`): the intensity step between the gaps of the
-   grains and the wall, on 1440 rays with sub-pixel crossings. First seeded by the bright cell
-   on a dark surround; when that fails or disagrees with the texture, seeded by the texture
-   circle with the polarity of the wall against the gaps.
+   are the textured region, good to a few px (more next to a dark ring, whose two sharp edges
+   blur into the texture map);
+2. where the grains' texture along circles ends (:func:`~shearzone.piv.wall_edge.texture_end`),
+   good to about a px whatever the wall's brightness;
+3. the fine edge (:func:`~shearzone.piv.wall_edge.step_edge`): the step of the image's RMS
+   departure from the wall's level, fitted in sectors of rays, which is linear in the grains'
+   share of a pixel and so unbiased on sharp, irregular texture cut by the wall.
 
-A fit is returned only when its edge is where the texture ends (within max(4 px, 1.5 %)) and
-its centre near the texture circle's; otherwise CalibrationError asks for --center-px and
+A fit is returned only when its edge lies where the texture ends (within 4 px, or 1 % of R) and
+enough sectors show a significant step; otherwise CalibrationError asks for --center-px and
 --mm-per-px. A rim cut by the frame edge (non-square frames, an off-centre camera) leaves
 those rays out.
 """
@@ -25,9 +27,9 @@ import numpy as np
 
 from shearzone.errors import CalibrationError
 
-from ._circle import HINT, sample_rays
-from .wall_edge import Wall, bright_surround_edge, bright_wall_edge, dark_wall_edge
-from .wall_texture import texture_circle, texture_disk, texture_edge, texture_map
+from ._circle import HINT
+from .wall_edge import Wall, step_edge, texture_end
+from .wall_texture import texture_circle, texture_disk, texture_map
 
 __all__ = ["Calibration", "Wall", "calibrate", "find_wall"]
 
@@ -78,8 +80,8 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     Returns
     -------
     Wall
-        Centre (px, pixel-centre coordinates), radius of the wall's inner edge (px), RMS fit
-        residual (px), and the number of edge points used.
+        Centre (px, pixel-centre coordinates), radius of the wall's inner edge (px), RMS
+        scatter of the sectors' edges about it (px), and the number of sectors used.
 
     Raises
     ------
@@ -90,68 +92,33 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     Notes
     -----
     The grains are the textured region (:func:`~shearzone.piv.wall_texture.texture_map`),
-    whatever the brightness of the wall. The texture gives a coarse circle (the textured
-    component at the frame centre, then the fall of the angular median of the texture about
-    its centre, good to a few px); the intensity step between the gaps of the grains and the
-    wall gives the fine edge:
-
-    - a wall brighter than the gaps: seeded by the bright cell on a dark surround, or by the
-      texture circle when that seed is not consistent with it;
-    - a wall darker than the gaps: the mirror search.
-
-    Any fit is accepted only when its radius is within ``max(4 px, 1.5 %)`` of where the
-    texture ends and its centre within ``max(3 px, 1 %)`` of the texture circle's.
+    whatever the brightness of the wall: the textured component at the frame centre gives a
+    coarse circle; the fall of the grains' texture along circles about it
+    (:func:`~shearzone.piv.wall_edge.texture_end`) a seed good to about a pixel; the step of
+    the image's departure from the wall's level (:func:`~shearzone.piv.wall_edge.step_edge`)
+    the edge. The two last are independent estimates of the same edge, both linear in the
+    grains' share of a pixel: the fit is accepted only within ``max(4 px, 1 %)`` of the seed.
     """
     arr = np.asarray(image, dtype=np.float32)
     stack = arr if arr.ndim == 3 else arr[None]
-    img = stack.mean(axis=0) if arr.ndim == 3 else arr
     tex = texture_map(stack)
     cx_d, cy_d, r_d = texture_disk(tex)
-    cx_t, cy_t, r_t, rms_t = texture_circle(tex, cx_d, cy_d, r_d)
-    _r, drop = texture_edge(tex, cx_t, cy_t, r_t)
-    if not drop > 0.15:
+    cx_t, cy_t, r_t, _rms_t = texture_circle(tex, cx_d, cy_d, r_d)
+    r_s = texture_end(stack, cx_t, cy_t, r_t)
+    if not np.isfinite(r_s):
         raise CalibrationError(f"no edge of the grain texture found; {HINT}")
-
-    def consistent(fit: Wall) -> bool:
-        (cx, cy), r = fit.center_px, fit.radius_px
-        r_e, _ = texture_edge(tex, cx, cy, r)
-        return (
-            abs(r - r_e) <= max(4.0, 0.015 * r)
-            and abs(r - r_t) <= max(6.0, 0.025 * r)
-            and math.hypot(cx - cx_t, cy - cy_t) <= max(3.0, 0.01 * r)
+    tol = max(4.0, 0.01 * r_s)
+    fit = step_edge(stack, cx_t, cy_t, r_s, slack_px=tol, n_rays=n_rays)
+    # the texture's end again, about the fitted centre: an independent estimate of the same edge
+    (cx, cy), r = fit.center_px, fit.radius_px
+    r_e = texture_end(stack, cx, cy, r)
+    if not (abs(r - r_e) <= tol and math.hypot(cx - cx_t, cy - cy_t) <= tol):
+        raise CalibrationError(
+            f"the cell wall's edge (radius {r:.1f} px about ({cx:.1f}, {cy:.1f})) is not where "
+            f"the grain texture ends (radius {r_e:.1f} px; coarse circle about ({cx_t:.1f}, "
+            f"{cy_t:.1f})); {HINT}"
         )
-
-    tried = []
-    try:
-        fit = bright_surround_edge(img, n_rays)
-        if consistent(fit):
-            return fit
-        tried.append("bright surround: edge not where the texture ends")
-    except CalibrationError as exc:
-        tried.append(str(exc).split(";")[0])
-    # seeded by the texture circle: polarity from the wall against the gaps
-    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
-    band = max(8.0, 0.02 * r_t, 3 * rms_t)  # wider when the texture circle is poor
-    rho = np.arange(r_t - 2 * band, r_t + 1.5 * band, 0.5)
-    prof, ok = sample_rays(img, cx_t, cy_t, rho, theta)
-    if ok.sum() < 16:
-        raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
-    wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
-    gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
-    try:
-        if np.median(wall - gaps) < 0:  # the wall is darker than the gaps between grains
-            fit = dark_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
-        else:
-            fit = bright_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
-        if consistent(fit):
-            return fit
-        tried.append("texture-seeded edge not where the texture ends")
-    except CalibrationError as exc:
-        tried.append(str(exc).split(";")[0])
-    raise CalibrationError(
-        f"the cell wall's edge could not be found where the grain texture ends "
-        f"({'; '.join(tried)}); {HINT}"
-    )
+    return fit
 
 
 def _check_given(

@@ -1,30 +1,47 @@
-"""The fine edge of the cell wall: the intensity step between the grains' gaps and the wall.
+"""The wall's edge as the step in how far the image departs from the wall's own level.
 
-Traced on many rays from a coarse centre with linear sub-pixel crossings (:func:`half_way`),
-then fitted with a geometric circle and outlier rejection. Two polarities:
+Whatever the wall's brightness, the wall is uniform (its level L plus noise and a fine static
+texture) and the grains are not: inside R the image departs from L by the grains' texture.
+On a ray, a pixel straddling the edge sees the share F of its area (blurred by the lens)
+inside R, so its value is ``F p + (1 - F) L`` with p the grains' value there, and its
+departure from L is ``F (p - L)``. Squared and averaged over many rays and frames,
 
-- a wall brighter than the gaps (:func:`bright_wall_edge`): walking inwards from the wall's
-  level on each ray, the edge is where the intensity first falls half way to the level of the
-  gaps; seeded either by the bright cell on a dark surround (:func:`bright_surround_edge`) or
-  by the texture circle (:mod:`~shearzone.piv.wall_texture`);
-- a wall darker than the gaps (:func:`dark_wall_edge`): the mirror search.
+    M2(rho) = F(rho)^2 E[(p - L)^2] + E[noise^2],
 
-Where a grain touches the wall its blurred edge spills over the wall and moves the crossing;
-only rays with a clear gap just inside the edge are kept.
+so ``S(rho) = sqrt(M2(rho) - M2_wall)``, with ``M2_wall`` the level measured on the wall, is
+``F(rho)`` times the grains' RMS departure: linear in the share of grains. Its half-way point is
+where F = 1/2, the edge, for any symmetric blur; a per-ray crossing is not (where the grain cut
+by the wall is about as bright as the wall, the first departure lies inside it, issue 9).
+
+:func:`step_edge` fits ``S`` in sectors of rays with an error-function step (``R_k``, the blur,
+the level inside and its slope), then a circle through the sectors' edges, re-sampled about
+the new centre until it settles. The sectors' scatter about the circle is the radius's
+statistical error; the step's significance in each sector (against the ray-to-ray scatter) says
+whether there is an edge to measure at all.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
+import scipy.optimize
+from scipy import special
 
 from shearzone.errors import CalibrationError
 
-from ._circle import HINT, fit_circle, half_way, outline_circle, residual_rms, sample_rays
+from ._circle import HINT, fit_circle, sample_rays
 
-__all__ = ["Wall", "bright_surround_edge", "bright_wall_edge", "dark_wall_edge"]
+__all__ = ["Wall", "angular_texture", "step_edge", "texture_end"]
+
+#: How far inside the edge (px, beyond three blur widths) the step fit looks at the grains.
+INNER_FIT_PX = 2.0
+
+#: A sector's step must stand this many of its standard errors above zero to be an edge: at
+#: 5 standard errors a sector of pure wall (no step) passes by chance with probability 3e-7,
+#: so among the 72 sectors no false edge is expected.
+STEP_Z_MIN = 5.0
 
 
 @dataclass(frozen=True)
@@ -36,244 +53,242 @@ class Wall:
     center_px : (float, float)
         Centre (x = column, y = row), pixel-centre coordinates (px).
     radius_px : float
-        Radius of the wall's inner edge (px).
+        Radius where the grains' share of a pixel is one half (px).
     fit_rms_px : float
-        RMS distance of the accepted edge points from the circle (px).
+        RMS distance of the sectors' edges from the circle (px).
     n_points : int
-        Edge points accepted by the fit.
+        Sectors whose edges the circle was fitted to.
+    blur_px : float
+        Median fitted width (Gaussian sigma) of the step: pixel area and lens blur (px).
+    step_z : float
+        Median over the sectors in the frame of the step's height in its standard errors (1).
     """
 
     center_px: tuple[float, float]
     radius_px: float
     fit_rms_px: float
     n_points: int
+    blur_px: float = float("nan")
+    step_z: float = float("nan")
 
 
-def _rays(n_rays: int) -> np.ndarray:
-    return 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
+def _step_model(p: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """lo + (h + s (R - x)) Phi((R - x) / sigma); p = (R, sigma, h, s, lo)."""
+    r, sig, h, s, lo = p
+    u = (r - x) / sig
+    return lo + (h + s * np.clip(r - x, 0, None)) * 0.5 * special.erfc(-u / math.sqrt(2))
 
 
-def _accepted(ex, ey, cx, cy, r, keep) -> Wall:
-    """The fitted circle as a Wall, refused when too few points or not round (rms > 5 % r)."""
-    rms = residual_rms(ex, ey, cx, cy, r, keep)
-    if keep.sum() < 50 or rms > 0.05 * r:
-        raise CalibrationError(f"the cell wall's edge is not a circle; {HINT}")
-    return Wall((cx, cy), r, rms, int(keep.sum()))
+def _fit_step(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[float, float, float]:
+    """Fit the step to one sector's S(rho): (R, sigma, h) in px, px and the level's units."""
+    inside = x < r0 - 2
+    h0 = float(np.mean(y[inside])) if inside.any() else float(np.max(y))
+    lo0 = float(np.median(y[x > r0 + 2])) if (x > r0 + 2).any() else 0.0
+    p0 = [r0, 0.7, max(h0 - lo0, 1e-6), 0.0, lo0]
+    lb = [x.min() + 1, 0.15, 0.0, -np.inf, -np.inf]
+    ub = [x.max() - 1, 4.0, np.inf, np.inf, np.inf]
+    p0[0] = min(max(p0[0], lb[0] + 1e-3), ub[0] - 1e-3)
+    sol = scipy.optimize.least_squares(
+        lambda p: _step_model(p, x) - y, p0, bounds=(lb, ub), x_scale="jac"
+    )
+    return float(sol.x[0]), float(sol.x[1]), float(sol.x[2])
 
 
-def _outer_disk(img: np.ndarray) -> tuple[float, float, float]:
-    """Centre and radius of the bright cell (grains and rim) against a dark surround."""
-    h, w = img.shape
-    win = max(5, min(h, w) // 50) | 1
-    sm = cv2.blur(img, (win, win))
-    sm8 = cv2.normalize(sm, None, 0, 255, cv2.NORM_MINMAX).astype(np.uint8)
-    _, mask = cv2.threshold(sm8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask)
-    if n < 2:
-        raise CalibrationError(f"no cell found in the frame; {HINT}")
-    big = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
-    pts, ok, (cx, cy, r, keep) = outline_circle(labels == big, 2 * win, "surface")
-    d = np.hypot(pts[ok, 0] - cx, pts[ok, 1] - cy) - r
-    if (
-        not (0.1 * min(h, w) < r < 2 * max(h, w))
-        or keep.sum() < 50
-        or np.median(np.abs(d)) > 0.02 * r
-    ):
-        raise CalibrationError(f"no circular cell wall found; {HINT}")
-    return cx, cy, r
+def _sector_profiles(
+    stack: np.ndarray,
+    cx: float,
+    cy: float,
+    rho: np.ndarray,
+    theta: np.ndarray,
+    wall_sel: np.ndarray,
+    inside_sel: np.ndarray,
+    n_sectors: int,
+):
+    """Per sector: S(rho), the step's z and the sector's mean angle; rays cut by the frame out."""
+    m2 = None
+    ok_all = np.ones(len(theta), dtype=bool)
+    for f in stack:
+        prof, ok = sample_rays(f, cx, cy, rho, theta)
+        lvl = np.median(prof[:, wall_sel], axis=1, keepdims=True)
+        d2 = (prof - lvl) ** 2
+        m2 = d2 if m2 is None else m2 + d2
+        ok_all &= ok
+    assert m2 is not None
+    m2 /= len(stack)
+    floor = m2[:, wall_sel].mean(axis=1)  # noise and the wall's own texture, per ray
+    per_ray_step = m2[:, inside_sel].mean(axis=1) - floor
+    sector = (np.arange(len(theta)) * n_sectors) // len(theta)
+    out = []
+    for k in range(n_sectors):
+        sel = ok_all & (sector == k)
+        if sel.sum() < 4:
+            continue
+        s2 = m2[sel].mean(axis=0) - floor[sel].mean()
+        z = float(per_ray_step[sel].mean() / (per_ray_step[sel].std(ddof=1) / math.sqrt(sel.sum())))
+        th = float(np.angle(np.exp(1j * theta[sel]).mean()))
+        out.append((th, np.sqrt(np.clip(s2, 0, None)), z))
+    return out
 
 
-def bright_surround_edge(img: np.ndarray, n_rays: int) -> Wall:
-    """The bright-wall edge search seeded by the bright cell on a dark surround.
-
-    The rim (a bright band without gaps between grains) is found on rays from the cell's
-    centre as the radius where the share of dark samples falls; without a visible rim the
-    outer edge of the bright cell itself is traced.
-    """
-    cx0, cy0, r_out = _outer_disk(img)
-    theta = _rays(n_rays)
-    step = 0.25
-    rho = np.arange(0.55 * r_out, 1.0 * r_out, step)
-    prof, ok = sample_rays(img, cx0, cy0, rho, theta[::2])
-    if ok.sum() < 16:
-        raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
-    prof = prof[ok]
-    # per ray, the share of dark samples (the gaps between grains): none on the rim
-    outer = (rho > 0.9 * r_out) & (rho < r_out - 2.0)
-    bright = np.percentile(prof[:, outer], 95, axis=1)
-    dark = (prof < 0.5 * bright[:, None]).mean(axis=0)
-    f_in = float(np.median(dark[rho < 0.8 * r_out]))
-    j0 = int(np.searchsorted(rho, r_out - max(3.0, 0.01 * r_out)))
-    f_rim = float(np.median(dark[max(0, j0 - 4) : j0 + 1]))
-    r_c = None
-    if f_rim < 0.3 * f_in:
-        thr = 0.5 * (f_rim + f_in)
-        for j in range(j0, 0, -1):
-            if dark[j] > thr:
-                r_c = float(rho[j])
-                break
-    if r_c is None:
-        r_c, rim_w = r_out, 0.0
-    else:
-        rim_w = r_out - r_c
-    if rim_w < 2.0:
-        # no rim: fit the outer edge itself more finely below
-        r_c = r_out
-    band = max(4.0, 0.35 * rim_w) if rim_w >= 2.0 else max(4.0, 0.02 * r_out)
-    return bright_wall_edge(img, cx0, cy0, r_c, band, n_rays, rim=rim_w >= 2.0)
-
-
-def bright_wall_edge(
-    img: np.ndarray,
+def step_edge(
+    frames: np.ndarray,
     cx0: float,
     cy0: float,
-    r_c: float,
-    band: float,
-    n_rays: int,
+    r0: float,
     *,
-    rim: bool = True,
+    slack_px: float = 5.0,
+    n_rays: int = 1440,
+    n_sectors: int = 72,
 ) -> Wall:
-    """Edge of a wall brighter than the gaps, traced on rays about (cx0, cy0) near r_c.
+    """Fit the wall's edge as the step of the RMS departure from the wall's level.
 
-    With ``rim`` the wall lies in ``(r_c + 0.3 band, r_c + band]``; without, the bright
-    region is inside r_c (no rim seen) and its outer edge is traced. Walking inwards from the
-    rim, the edge is where the intensity first falls half way from the rim level to the
-    darkest value next to the crossing (the gap).
+    Parameters
+    ----------
+    frames : ndarray, shape (frames, rows, columns)
+        A few frames (the departures are averaged over them; moving grains keep their texture).
+    cx0, cy0, r0 : float
+        A coarse circle (px), good to about `slack_px`.
+    slack_px : float
+        How far the coarse circle may be off (px): the first pass looks that much wider.
+    n_rays, n_sectors : int
+        Rays sampled, and the sectors they are pooled in (each sector's S is fitted).
+
+    Returns
+    -------
+    Wall
+
+    Raises
+    ------
+    CalibrationError
+        Too few sectors with a significant step (< 12, or < a quarter of those in the frame),
+        or the sectors' edges not on a circle.
     """
-    theta = _rays(n_rays)
-    fine = 0.1
-    rho_f = np.arange(r_c - 2 * band, r_c + band + fine / 2, fine)
-    prof_f, ok_f = sample_rays(img, cx0, cy0, rho_f, theta)
-    prof_f = prof_f[ok_f]
-    th = theta[ok_f]
-    if len(th) < n_rays // 8:
-        raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
-    if rim:
-        rim_sel = (rho_f > r_c + 0.3 * band) & (rho_f <= r_c + band)
-    else:  # bright grains inside, dark beyond: the "rim" is the inner side
-        prof_f = prof_f[:, ::-1]
-        rho_f = rho_f[::-1]
-        rim_sel = (rho_f < r_c - 0.3 * band) & (rho_f >= r_c - band)
-    rim_level = np.median(prof_f[:, rim_sel], axis=1)
-    sel_idx = np.nonzero(rim_sel)[0]
-    start = int(sel_idx.min()) if rim else int(sel_idx.max())
-    edge = np.full(len(th), np.nan)
-    clear = np.zeros(len(th), dtype=bool)
-    nwin = round(3.0 / fine)
-    n_clear_lo, n_clear_hi = round(1.0 / fine), round(2.5 / fine)
-    for j in range(len(th)):
-        row = prof_f[j]
-        if rim:
-            idx = np.arange(start, 0, -1)  # inwards from the rim
-        else:
-            idx = np.arange(start, len(row) - 1)  # inwards = increasing index after reversal
-        vals = row[idx]
-        if not rim_level[j] > vals.min():
-            continue
-        lo_val = float(vals.min())
-        m = -1
-        for _ in range(2):  # the second pass uses the darkest value next to the crossing
-            half = 0.5 * (rim_level[j] + lo_val)
-            below = np.nonzero(vals < half)[0]
-            if below.size == 0 or below[0] == 0:
-                m = -1
-                break
-            m = int(below[0])
-            lo_val = float(np.min(vals[m : m + nwin]))
-        if m <= 0:
-            continue
-        i_rim, i_in = idx[m - 1], idx[m]
-        edge[j] = half_way(rho_f[i_rim], rho_f[i_in], row[i_rim], row[i_in], half)
-        # keep rays where a clear gap (>= 2 px of dark) lies inside the edge: where a grain
-        # touches the wall, its blurred dark rim spills over the edge and moves the crossing out
-        plateau = vals[m + n_clear_lo : m + n_clear_hi]
-        clear[j] = plateau.size > 0 and bool(np.all(plateau < lo_val + 0.25 * (half - lo_val) * 2))
-    use_clear = clear & np.isfinite(edge)
-    if use_clear.sum() >= max(50, len(th) // 8):
-        edge = np.where(use_clear, edge, np.nan)
-    good = np.isfinite(edge)
-    if good.sum() < max(50, len(th) // 4):
-        raise CalibrationError(f"the cell wall's edge could not be traced; {HINT}")
-    ex = cx0 + edge[good] * np.cos(th[good])
-    ey = cy0 + edge[good] * np.sin(th[good])
-    return _accepted(ex, ey, *fit_circle(ex, ey))
-
-
-def dark_wall_edge(
-    img: np.ndarray, cx0: float, cy0: float, r_c: float, band: float, n_rays: int
-) -> Wall:
-    """Edge of a wall darker than the gaps between the grains, traced on rays about r_c.
-
-    Walking inwards from the wall, the edge is where the intensity first rises half way from
-    the wall's level (median of the ray beyond r_c + band / 2) to the level of the gaps just
-    inside (the median 1-2.5 px past the first rise); rays where a grain, not a flat gap,
-    lies just inside are dropped (its blurred edge would spill over the wall).
-    """
-    theta = _rays(n_rays)
-    fine = 0.1
-    rho = np.arange(r_c - 2 * band, r_c + 1.5 * band + fine / 2, fine)
-    prof, ok = sample_rays(img, cx0, cy0, rho, theta)
-    prof, th = prof[ok], theta[ok]
-    if len(th) < n_rays // 8:
-        raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
-    wall_sel = rho > r_c + 0.5 * band
-    inner_sel = rho < r_c - 0.5 * band
-    wall = np.median(prof[:, wall_sel], axis=1)
-    noise = 1.4826 * np.median(np.abs(prof[:, wall_sel] - wall[:, None]), axis=1)
-    gaps = np.percentile(prof[:, inner_sel], 10, axis=1)
-    n_lo, n_hi = round(1.0 / fine), round(2.5 / fine)
-    start = int(np.searchsorted(rho, r_c + 0.5 * band))
-    edge = np.full(len(th), np.nan)
-    for j in range(len(th)):
-        step = gaps[j] - wall[j]
-        if not step > max(6 * noise[j], 1e-6):
-            continue
-        vals = prof[j, start::-1]  # inwards
-        r_in = rho[start::-1]
-        # first pass: the first clear departure from the wall's level (the gaps' level
-        # itself is not known yet: most of the band inside is covered by grains)
-        lvl = wall[j] + 2 * max(6 * noise[j], 0.1 * step)
-        m = -1
-        for _ in range(3):  # later passes use the level of the gap next to the crossing
-            half = wall[j] + 0.5 * (lvl - wall[j])
-            above = np.nonzero(vals > half)[0]
-            if above.size == 0 or above[0] == 0:
-                m = -1
-                break
-            m = int(above[0])
-            plateau = vals[m + n_lo : m + n_hi]
-            if plateau.size == 0:
-                m = -1
-                break
-            lvl = float(np.median(plateau))
-            # a gap, not a grain, right inside the edge: a flat plateau a little above the wall
-            if not (
-                lvl > wall[j] + 3 * noise[j]
-                and np.ptp(plateau) < 0.5 * (lvl - wall[j]) + 3 * noise[j]
-                and lvl < wall[j] + 1.5 * step
-            ):
-                m = -1
-                break
-        if m <= 0:
-            continue
-        edge[j] = half_way(r_in[m - 1], r_in[m], vals[m - 1], vals[m], half)
-    good = np.isfinite(edge)
-    if good.sum() < max(50, len(th) // 8):
-        raise CalibrationError(f"the cell wall's edge could not be traced; {HINT}")
-    ex = cx0 + edge[good] * np.cos(th[good])
-    ey = cy0 + edge[good] * np.sin(th[good])
-    cx, cy, r, keep = fit_circle(ex, ey)
-    # a grain's dark limb against the wall moves the crossing inwards, never outwards: keep
-    # the cluster about the mode of the residuals (the rays with a gap at the wall)
-    for _ in range(2):
-        d = np.hypot(ex - cx, ey - cy) - r
-        hist, bins = np.histogram(d, bins=np.arange(-6.0, 6.01, 0.25))
-        hist = np.convolve(hist, [1, 2, 1], mode="same")
-        mode = float(bins[int(np.argmax(hist))] + 0.125)
-        sel = np.abs(d - mode) < 1.0
-        if sel.sum() < 50:
+    stack = np.asarray(frames, dtype=np.float32)
+    if stack.ndim == 2:
+        stack = stack[None]
+    if not (np.isfinite(r0) and r0 > 20 + slack_px):
+        raise CalibrationError(f"no edge of the grain texture found; {HINT}")
+    theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
+    cx, cy, r = float(cx0), float(cy0), float(r0)
+    blur, z_med, rms, n_used = 0.7, 0.0, float("nan"), 0
+    for it in range(4):
+        slack = slack_px if it == 0 else 0.0
+        # the wall's level from a 5 px band just beyond the edge (past the blur): a narrow rim
+        # is still wall there; the grains' step significance from 6 px inside. The fit sees the
+        # wall band and, inside, INNER_FIT_PX plus the blur: the grains' departure is not flat
+        # over more (whole grains against a wall leave a ring of gaps, then a row of tops)
+        a = max(2.0, 3.0 * blur) + 0.5
+        w_in = slack + INNER_FIT_PX + 3.0 * blur
+        rho = np.arange(r - max(w_in, 8.0 + slack), r + a + 5.0 + 1e-9, 0.25)
+        wall_sel = (rho >= r + a) & (rho <= r + a + 5.0)
+        inside_sel = (rho <= r - slack - 2.0) & (rho >= r - slack - 8.0)
+        sectors = _sector_profiles(stack, cx, cy, rho, theta, wall_sel, inside_sel, n_sectors)
+        th_k, r_k, sig_k, z_k = [], [], [], []
+        fit_sel = rho >= r - w_in
+        for th, s, z in sectors:
+            z_k.append(z)
+            if not z >= STEP_Z_MIN:
+                continue
+            rr, sg, _h = _fit_step(rho[fit_sel], s[fit_sel], r)
+            th_k.append(th)
+            r_k.append(rr)
+            sig_k.append(sg)
+        n_in = len(sectors)
+        if len(r_k) < max(12, n_in // 4):
+            raise CalibrationError(
+                f"no clear edge of the grain surface against the wall: {len(r_k)} of {n_in} "
+                f"sectors show a step in the image's departure from the wall's level (median "
+                f"significance {np.median(z_k) if z_k else 0:.1f} standard errors, needed "
+                f"{STEP_Z_MIN:g}); {HINT}"
+            )
+        th_a, r_a = np.array(th_k), np.array(r_k)
+        ex, ey = cx + r_a * np.cos(th_a), cy + r_a * np.sin(th_a)
+        ncx, ncy, nr, keep = fit_circle(ex, ey)
+        d = np.hypot(ex - ncx, ey - ncy) - nr
+        rms = float(np.sqrt(np.mean(d[keep] ** 2)))
+        n_used = int(keep.sum())
+        blur = float(np.median(np.array(sig_k)[keep]))
+        z_med = float(np.median(z_k))
+        moved = math.hypot(ncx - cx, ncy - cy) + abs(nr - r)
+        cx, cy, r = ncx, ncy, nr
+        if it > 0 and moved < 0.01:
             break
-        cx, cy, r, keep1 = fit_circle(ex[sel], ey[sel])
-        keep = np.zeros(len(ex), dtype=bool)
-        keep[np.nonzero(sel)[0][keep1]] = True
-    return _accepted(ex, ey, cx, cy, r, keep)
+    # on one circle every sector sees the same step, whose width is the blur: sectors whose
+    # edges scatter by more than that do not see one edge (a texture with its own steps, such
+    # as a brick wall's courses, caught instead of the wall)
+    if n_used < 12 or rms > blur:
+        raise CalibrationError(
+            f"the cell wall's edge is not a circle: its {n_used} sectors scatter by "
+            f"{rms:.2f} px about it, more than the edge's own width ({blur:.2f} px); {HINT}"
+        )
+    return Wall((cx, cy), r, rms, n_used, blur, z_med)
+
+
+def angular_texture(
+    frames: np.ndarray, cx: float, cy: float, rho: np.ndarray, *, n_rays: int = 1440
+) -> tuple[np.ndarray, np.ndarray]:
+    """RMS texture along circles about (cx, cy), and the mean level there (both grey).
+
+    The texture is ``sqrt(mean (I_j - I_{j+k})^2 / 2)``: differences between rays about 3 px
+    apart on the circle of radius `rho`, averaged over rays and frames, the grains' texture at
+    about their own scale, blind to smooth lamp gradients. Where a pixel straddles the wall's
+    edge only its share F of grains is textured, so (noise apart) the value is F times the
+    grains': linear in F like :func:`step_edge`'s departure, with no wall level needed. Rays
+    leaving the frame are left out.
+    """
+    stack = np.asarray(frames, dtype=np.float32)
+    if stack.ndim == 2:
+        stack = stack[None]
+    theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
+    k = max(1, round(3.0 / (2 * np.pi * float(np.median(rho)) / n_rays)))
+    acc = np.zeros(len(rho))
+    cnt = np.zeros(len(rho))
+    tot = np.zeros(len(rho))
+    n_in = np.zeros(len(rho))
+    for f in stack:
+        prof, _ = sample_rays(f, cx, cy, rho, theta)
+        xs = cx + rho[None, :] * np.cos(theta)[:, None]
+        ys = cy + rho[None, :] * np.sin(theta)[:, None]
+        h, w = f.shape
+        inside = (xs >= 0) & (ys >= 0) & (xs <= w - 1) & (ys <= h - 1)
+        d = prof - np.roll(prof, -k, axis=0)
+        both = inside & np.roll(inside, -k, axis=0)
+        acc += np.where(both, d * d, 0.0).sum(axis=0)
+        cnt += both.sum(axis=0)
+        tot += np.where(inside, prof, 0.0).sum(axis=0)
+        n_in += inside.sum(axis=0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.sqrt(acc / cnt / 2), tot / n_in
+
+
+def texture_end(frames: np.ndarray, cx: float, cy: float, r_guess: float) -> float:
+    """Where the grains' angular texture ends about (cx, cy): a seed for :func:`step_edge` (px).
+
+    The texture of :func:`angular_texture` relative to the local level (never to less than
+    half the grains' median level, so that a dark wall's noise stays small), as
+    :func:`~shearzone.piv.wall_texture.texture_map` does: a bright rim with its own fine
+    texture is smooth relative to its brightness, grains with dark gaps between them are not.
+    Walking outwards from ``0.9 r_guess``, the first half-way crossing from the grains' level
+    (its median over ``0.8-0.9 r_guess``) to the lowest level within ``1.2 r_guess``; NaN when
+    it never falls half way. Unlike the blurred texture map, this profile has no peak at a
+    sharp step (a step is smooth along the circle), so a dark ring between the grains and a
+    bright table does not hide the edge.
+    """
+    rho = np.arange(0.8 * r_guess, 1.2 * r_guess, 0.5)
+    t_abs, level = angular_texture(frames, cx, cy, rho)
+    floor = 0.5 * float(np.nanmedian(level[rho < 0.9 * r_guess]))
+    t = t_abs / np.maximum(level, max(floor, 1e-6))
+    good = np.isfinite(t)
+    if good.sum() < 20:
+        return float("nan")
+    t = np.interp(rho, rho[good], t[good])
+    lvl_in = float(np.median(t[rho < 0.9 * r_guess]))
+    out = rho >= 0.9 * r_guess
+    lvl_out = float(np.min(t[out]))
+    half = 0.5 * (lvl_in + lvl_out)
+    idx = np.nonzero(out)[0]
+    below = idx[t[idx] < half]
+    if below.size == 0 or below[0] == idx[0] or not lvl_in > lvl_out:
+        return float("nan")
+    j = int(below[0])
+    return float(rho[j - 1] + (t[j - 1] - half) / (t[j - 1] - t[j]) * (rho[j] - rho[j - 1]))
