@@ -20,6 +20,7 @@ those rays out.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -27,9 +28,21 @@ import numpy as np
 
 from shearzone.errors import CalibrationError
 
-from ._circle import HINT
+from ._circle import HINT, sample_rays
 from .wall_edge import Wall, step_edge, texture_end
-from .wall_texture import texture_circle, texture_disk, texture_map
+from .wall_rays import bright_surround_edge, bright_wall_edge, dark_wall_edge
+from .wall_texture import texture_circle, texture_disk, texture_edge, texture_map
+
+#: Largest bias of :func:`~shearzone.piv.wall_edge.step_edge`'s radius measured (px): +0.26
+#: on ``shearzone.data_synthetic`` at 400 px (whole 3.6 px beads against the wall, their gaps
+#: and limbs smear the step), +0.07 at 1000 px, within 0.16 on three photographs cut by bright,
+#: dark and grain-grey walls at 500 and 1000 px (issue 9).
+STEP_EDGE_BIAS_PX = 0.3
+#: Largest bias of the per-ray crossings (:mod:`~shearzone.piv.wall_rays`) measured (px): grains
+#: touching the wall spill their blurred edges over it (0.3 px outwards on data_synthetic at
+#: 400 px); a grain cut by the wall as bright as it moves the crossing inwards (0.07-0.12 px on
+#: photographs here, 0.51 px reported on a gravel photograph at 1000 px, issue 9).
+RAY_EDGE_BIAS_PX = 0.5
 
 __all__ = ["Calibration", "Wall", "calibrate", "find_wall"]
 
@@ -54,7 +67,10 @@ class Calibration:
     wall_fit_rms_px : float
         RMS distance of the accepted edge points from the fitted circle (px).
     n_edge_points : int
-        Edge points accepted by the fit.
+        Edge points (sectors or rays) accepted by the fit.
+    wall_edge_bias_px : float
+        The largest bias measured for the method that found the wall's radius (px); NaN when
+        the wall was not measured.
     """
 
     center_px: tuple[float, float]
@@ -64,6 +80,7 @@ class Calibration:
     scale_source: str = "given"
     wall_fit_rms_px: float = float("nan")
     n_edge_points: int = 0
+    wall_edge_bias_px: float = float("nan")
 
 
 def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
@@ -101,24 +118,117 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     """
     arr = np.asarray(image, dtype=np.float32)
     stack = arr if arr.ndim == 3 else arr[None]
+    img = stack.mean(axis=0)
     tex = texture_map(stack)
     cx_d, cy_d, r_d = texture_disk(tex)
-    cx_t, cy_t, r_t, _rms_t = texture_circle(tex, cx_d, cy_d, r_d)
+    cx_t, cy_t, r_t, rms_t = texture_circle(tex, cx_d, cy_d, r_d)
     r_s = texture_end(stack, cx_t, cy_t, r_t)
     if not np.isfinite(r_s):
         raise CalibrationError(f"no edge of the grain texture found; {HINT}")
     tol = max(4.0, 0.01 * r_s)
-    fit = step_edge(stack, cx_t, cy_t, r_s, slack_px=tol, n_rays=n_rays)
-    # the texture's end again, about the fitted centre: an independent estimate of the same edge
-    (cx, cy), r = fit.center_px, fit.radius_px
-    r_e = texture_end(stack, cx, cy, r)
-    if not (abs(r - r_e) <= tol and math.hypot(cx - cx_t, cy - cy_t) <= tol):
-        raise CalibrationError(
-            f"the cell wall's edge (radius {r:.1f} px about ({cx:.1f}, {cy:.1f})) is not where "
-            f"the grain texture ends (radius {r_e:.1f} px; coarse circle about ({cx_t:.1f}, "
-            f"{cy_t:.1f})); {HINT}"
+
+    def where_texture_ends(fit: Wall, what: str) -> Wall:
+        # the texture's end again, about the fit's centre: an independent estimate of the edge
+        (cx, cy), r = fit.center_px, fit.radius_px
+        r_e = texture_end(stack, cx, cy, r)
+        if not (abs(r - r_e) <= tol and math.hypot(cx - cx_t, cy - cy_t) <= tol):
+            raise CalibrationError(
+                f"{what}: edge at radius {r:.1f} px about ({cx:.1f}, {cy:.1f}), but the grain "
+                f"texture ends at {r_e:.1f} px (coarse circle about ({cx_t:.1f}, {cy_t:.1f}))"
+            )
+        return fit
+
+    tried: list[str] = []
+    fits: list[Wall] = []
+    try:
+        fit = step_edge(stack, cx_t, cy_t, r_s, slack_px=tol, n_rays=n_rays)
+        fits.append(dataclasses.replace(where_texture_ends(fit, "step"), bias_px=STEP_EDGE_BIAS_PX))
+    except CalibrationError as exc:
+        tried.append(str(exc).split(";")[0])
+    try:
+        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays)
+        fits.append(dataclasses.replace(where_texture_ends(fit, "rays"), bias_px=RAY_EDGE_BIAS_PX))
+    except CalibrationError as exc:
+        tried.append("rays: " + str(exc).split(";")[0])
+    if len(fits) == 2:
+        step, rays = fits
+        # two estimates of one edge, each within its bias of it, must agree within the sum of
+        # their biases and three of their statistical errors
+        stat = math.hypot(
+            step.fit_rms_px / math.sqrt(step.n_points), rays.fit_rms_px / math.sqrt(rays.n_points)
         )
-    return fit
+        agree = step.bias_px + rays.bias_px + 3 * stat
+        d_r = step.radius_px - rays.radius_px
+        d_c = math.hypot(
+            step.center_px[0] - rays.center_px[0], step.center_px[1] - rays.center_px[1]
+        )
+        if abs(d_r) > agree or d_c > agree:
+            raise CalibrationError(
+                f"two estimates of the cell wall's edge disagree: the departure step at radius "
+                f"{step.radius_px:.2f} px, the per-ray crossings at {rays.radius_px:.2f} px "
+                f"({d_c:.2f} px apart in centre; they may differ by {agree:.2f} px); {HINT}"
+            )
+        return step
+    if fits:
+        return fits[0]
+    raise CalibrationError(
+        f"the cell wall's edge could not be found where the grain texture ends "
+        f"({'; '.join(tried)}); {HINT}"
+    )
+
+
+def _ray_edge(
+    img: np.ndarray, tex: np.ndarray, circle: tuple[float, float, float, float], n_rays: int
+) -> Wall:
+    """The per-ray edge search (:mod:`~shearzone.piv.wall_rays`) seeded by the texture circle.
+
+    First seeded by the bright cell on a dark surround; when that fails or disagrees with the
+    texture, seeded by the texture circle with the polarity of the wall against the gaps. A fit
+    is accepted only when its radius is within ``max(4 px, 1.5 %)`` of where the texture map
+    ends and its centre within ``max(3 px, 1 %)`` of the texture circle's.
+    """
+    cx_t, cy_t, r_t, rms_t = circle
+    _r, drop = texture_edge(tex, cx_t, cy_t, r_t)
+    if not drop > 0.15:
+        raise CalibrationError(f"no edge of the grain texture found; {HINT}")
+
+    def consistent(fit: Wall) -> bool:
+        (cx, cy), r = fit.center_px, fit.radius_px
+        r_e, _ = texture_edge(tex, cx, cy, r)
+        return (
+            abs(r - r_e) <= max(4.0, 0.015 * r)
+            and abs(r - r_t) <= max(6.0, 0.025 * r)
+            and math.hypot(cx - cx_t, cy - cy_t) <= max(3.0, 0.01 * r)
+        )
+
+    tried = []
+    try:
+        fit = bright_surround_edge(img, n_rays)
+        if consistent(fit):
+            return fit
+        tried.append("bright surround: edge not where the texture ends")
+    except CalibrationError as exc:
+        tried.append(str(exc).split(";")[0])
+    # seeded by the texture circle: polarity from the wall against the gaps
+    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
+    band = max(8.0, 0.02 * r_t, 3 * rms_t)  # wider when the texture circle is poor
+    rho = np.arange(r_t - 2 * band, r_t + 1.5 * band, 0.5)
+    prof, ok = sample_rays(img, cx_t, cy_t, rho, theta)
+    if ok.sum() < 16:
+        raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
+    wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
+    gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
+    try:
+        if np.median(wall - gaps) < 0:  # the wall is darker than the gaps between grains
+            fit = dark_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
+        else:
+            fit = bright_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
+        if consistent(fit):
+            return fit
+        tried.append("texture-seeded edge not where the texture ends")
+    except CalibrationError as exc:
+        tried.append(str(exc).split(";")[0])
+    raise CalibrationError(f"{'; '.join(tried)}; {HINT}")
 
 
 def _check_given(
@@ -242,4 +352,5 @@ def calibrate(
         scale_source="given" if given_s is not None else "wall",
         wall_fit_rms_px=wall.fit_rms_px,
         n_edge_points=wall.n_points,
+        wall_edge_bias_px=wall.bias_px,
     )

@@ -40,9 +40,10 @@ def _calibration_frames(frames: FrameSequence, n: int = 5) -> np.ndarray:
     return np.stack([np.asarray(frames[int(i)], dtype=np.float32) for i in idx])
 
 
-#: Bias of the wall's traced edge (px): grains touching the wall spill their blurred edges over
-#: it (measured 0.3 px outwards on shearzone.data_synthetic at 400 px; 0.5 px on a real gravel
-#: photograph at 1000 px, issue 9).
+#: Bias of the wall's traced edge (px) when the method that found it does not say
+#: (:data:`~shearzone.piv.calibration.STEP_EDGE_BIAS_PX`, ``RAY_EDGE_BIAS_PX``): grains touching
+#: the wall spill their blurred edges over it (measured 0.3 px outwards on
+#: shearzone.data_synthetic at 400 px; 0.5 px on a real gravel photograph at 1000 px, issue 9).
 WALL_EDGE_BIAS_PX = 0.4
 #: Systematic of the flow's axis (px): lamp-facing highlights (0.17-0.25 px measured, centre.py).
 FLOW_AXIS_BIAS_PX = 0.25
@@ -53,7 +54,8 @@ def _wall_radius_rel_err(cal: Calibration) -> float:
     wall was not measured."""
     if cal.n_edge_points <= 0 or not np.isfinite(cal.wall_radius_px):
         return float("nan")
-    sd_r = float(np.hypot(cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points), WALL_EDGE_BIAS_PX))
+    bias = cal.wall_edge_bias_px if np.isfinite(cal.wall_edge_bias_px) else WALL_EDGE_BIAS_PX
+    sd_r = float(np.hypot(cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points), bias))
     return sd_r / cal.wall_radius_px
 
 

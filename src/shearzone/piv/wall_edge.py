@@ -62,6 +62,9 @@ class Wall:
         Median fitted width (Gaussian sigma) of the step: pixel area and lens blur (px).
     step_z : float
         Median over the sectors in the frame of the step's height in its standard errors (1).
+    bias_px : float
+        The largest bias of the method that found it, measured (px); carried into the scale's
+        error (:mod:`~shearzone.piv.calibration`).
     """
 
     center_px: tuple[float, float]
@@ -70,6 +73,7 @@ class Wall:
     n_points: int
     blur_px: float = float("nan")
     step_z: float = float("nan")
+    bias_px: float = float("nan")
 
 
 def _step_model(p: np.ndarray, x: np.ndarray) -> np.ndarray:
@@ -116,6 +120,9 @@ def _sector_profiles(
     assert m2 is not None
     m2 /= len(stack)
     floor = m2[:, wall_sel].mean(axis=1)  # noise and the wall's own texture, per ray
+    # rays whose wall band is not uniform wall (a bolt head, a scratch, a reflection): their
+    # departure there exceeds the typical ray's by more than 3 times in amplitude
+    ok_all &= floor <= 9.0 * np.median(floor[ok_all]) if ok_all.any() else ok_all
     per_ray_step = m2[:, inside_sel].mean(axis=1) - floor
     sector = (np.arange(len(theta)) * n_sectors) // len(theta)
     out = []
