@@ -33,11 +33,13 @@ from .wall_edge import Wall, step_edge, texture_end
 from .wall_rays import bright_surround_edge, bright_wall_edge, dark_wall_edge
 from .wall_texture import texture_circle, texture_disk, texture_edge, texture_map
 
-#: Largest bias of :func:`~shearzone.piv.wall_edge.step_edge`'s radius measured (px): +0.26
-#: on ``shearzone.data_synthetic`` at 400 px (whole 3.6 px beads against the wall, their gaps
-#: and limbs smear the step), +0.07 at 1000 px, within 0.16 on three photographs cut by bright,
-#: dark and grain-grey walls at 500 and 1000 px (issue 9).
-STEP_EDGE_BIAS_PX = 0.3
+#: Largest bias of :func:`~shearzone.piv.wall_edge.step_edge`'s radius measured (px): +0.29 to
+#: +0.48 on ``shearzone.data_synthetic`` at 400 px (five seeds; whole 3.6 px beads against the
+#: wall, their gaps and blurred limbs smear the step outwards), +0.07 at 1000 px; -0.12 to
+#: -0.02 on ``tests/independent_footage`` (600 and 1000 px, bright and grain-grey walls);
+#: within 0.16 on three photographs cut by bright, dark and grain-grey walls at 500 and
+#: 1000 px (issue 9).
+STEP_EDGE_BIAS_PX = 0.5
 #: Largest bias of the per-ray crossings (:mod:`~shearzone.piv.wall_rays`) measured (px): grains
 #: touching the wall spill their blurred edges over it (0.3 px outwards on data_synthetic at
 #: 400 px); a grain cut by the wall as bright as it moves the crossing inwards (0.07-0.12 px on
@@ -120,7 +122,14 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     stack = arr if arr.ndim == 3 else arr[None]
     img = stack.mean(axis=0)
     tex = texture_map(stack)
-    cx_d, cy_d, r_d = texture_disk(tex)
+    try:
+        cx_d, cy_d, r_d = texture_disk(tex)
+    except CalibrationError:
+        # a lens blur of 1-2 px wipes out the grains' finest texture while the sensor's noise
+        # stays: look at twice the scale (the texture map's contrast on blurred photographs
+        # 1.2-1.9 at 1.5 px, issue 9)
+        tex = texture_map(stack, scale_px=3.0)
+        cx_d, cy_d, r_d = texture_disk(tex)
     cx_t, cy_t, r_t, rms_t = texture_circle(tex, cx_d, cy_d, r_d)
     r_s = texture_end(stack, cx_t, cy_t, r_t)
     if not np.isfinite(r_s):

@@ -19,7 +19,14 @@ from shearzone.errors import CalibrationError
 
 from ._circle import HINT, fit_circle, half_way, in_frame, outline_circle, ray_points, sample_rays
 
-__all__ = ["texture_circle", "texture_disk", "texture_edge", "texture_map"]
+__all__ = [
+    "TEXTURE_SEPARATION_MIN",
+    "texture_circle",
+    "texture_disk",
+    "texture_edge",
+    "texture_map",
+    "texture_separation",
+]
 
 
 def _central(shape: tuple[int, int]) -> np.ndarray:
@@ -34,23 +41,25 @@ def _smooth5(a: np.ndarray) -> np.ndarray:
     return np.convolve(np.pad(a, 2, mode="edge"), np.ones(5) / 5, mode="same")[2:-2]
 
 
-def texture_map(frames: np.ndarray) -> np.ndarray:
+def texture_map(frames: np.ndarray, scale_px: float = 1.5) -> np.ndarray:
     """Local RMS of the high-passed intensity at grain scale, averaged over frames.
 
-    ``sqrt(mean_t G_3 * (f_t - G_1.5 * f_t)^2)`` with G_s a Gaussian of sigma s px: large on
-    the grains (and their gaps) whatever their brightness, small on a uniform wall or table
-    of either polarity. Computed on single frames so that moving grains keep their texture.
+    ``sqrt(mean_t G_2s * (f_t - G_s * f_t)^2)`` with G_s a Gaussian of sigma s px (``s =
+    scale_px``, 1.5 by default): large on the grains (and their gaps) whatever their
+    brightness, small on a uniform wall or table of either polarity. Computed on single frames
+    so that moving grains keep their texture. A lens blur of 1-2 px removes the grains'
+    texture at the default scale while the sensor's noise stays; a coarser `scale_px` sees it.
     """
     acc = None
     mean = None
     for f in frames:
         f = np.asarray(f, dtype=np.float32)
-        hp = f - cv2.GaussianBlur(f, (0, 0), 1.5)
-        e = cv2.GaussianBlur(hp * hp, (0, 0), 3.0)
+        hp = f - cv2.GaussianBlur(f, (0, 0), scale_px)
+        e = cv2.GaussianBlur(hp * hp, (0, 0), 2 * scale_px)
         acc = e if acc is None else acc + e
         mean = f if mean is None else mean + f
     assert acc is not None and mean is not None
-    loc = cv2.GaussianBlur(mean / len(frames), (0, 0), 3.0)
+    loc = cv2.GaussianBlur(mean / len(frames), (0, 0), 2 * scale_px)
     floor = max(0.5 * float(np.median(loc[_central(loc.shape)])), 1e-6)
     # relative to the local brightness (a bright wall's own fine texture is small beside the
     # grains'), but never to less than half the grains' brightness (a dark wall's noise)
@@ -134,19 +143,68 @@ def texture_circle(
     return fx, fy, fr, float(np.sqrt(np.mean(d[keep] ** 2)))
 
 
+#: Fewest standard deviations between the grains' and the wall's levels of the smoothed texture
+#: map (:func:`texture_separation`). A frame of grains alone, with no wall, split in two by the
+#: same rule scores what a unimodal distribution cut near its middle does (a normal one 2.7;
+#: measured 2.2-2.85 on the three photographs and the independent renderer's grains); 3.3 puts
+#: a threshold half way between the two levels at 1.65 standard deviations from each, so at most
+#: 5 % of either side is misclassified. Only the coarse disk depends on it: the edge itself must
+#: pass the step's significance, the sectors' circle and the texture's end (calibration.py).
+TEXTURE_SEPARATION_MIN = 3.3
+
+
+def texture_separation(tex: np.ndarray) -> tuple[float, float, float]:
+    """How well the smoothed texture map splits into grains and wall, and the split.
+
+    The map smoothed over ``k = max(3, min(h, w) / 100)`` px is split by Otsu's threshold; each
+    side's level and spread are its median and 1.4826 MAD. Returns ``(separation, lvl_in,
+    lvl_out)``: ``(lvl_in - lvl_out) / sqrt((s_in^2 + s_out^2) / 2)`` (standard deviations) and
+    the two levels. Unlike the ratio of the levels, which a lens blur and sensor noise squeeze
+    towards 1 (the grains' fine texture is blurred away, the wall's noise is not), the
+    separation grows with the number of pixels the smoothing averages.
+    """
+    h, w = tex.shape
+    k = max(3, min(h, w) // 100) | 1
+    sm = cv2.GaussianBlur(tex, (0, 0), k)
+    lo, hi = float(np.percentile(sm, 0.5)), float(np.percentile(sm, 99.5))
+    if not hi > lo:
+        return 0.0, hi, lo
+    sm8 = np.clip((sm - lo) / (hi - lo) * 255, 0, 255).astype(np.uint8)
+    t8, _ = cv2.threshold(sm8, 0, 255, cv2.THRESH_BINARY + cv2.THRESH_OTSU)
+    thr = lo + (t8 + 0.5) / 255 * (hi - lo)
+    a, b = sm[sm > thr], sm[sm <= thr]
+    if a.size < 50 or b.size < 50:
+        return 0.0, hi, lo
+
+    def level(x: np.ndarray) -> tuple[float, float]:
+        m = float(np.median(x))
+        return m, 1.4826 * float(np.median(np.abs(x - m)))
+
+    (m_in, s_in), (m_out, s_out) = level(a), level(b)
+    spread = math.sqrt(0.5 * (s_in**2 + s_out**2))
+    return (m_in - m_out) / max(spread, 1e-12), m_in, m_out
+
+
 def texture_disk(tex: np.ndarray) -> tuple[float, float, float]:
-    """Centre and radius of the textured disk of grains that contains the image centre."""
+    """Centre and radius of the textured disk of grains that contains the image centre.
+
+    Refused when the smoothed texture map does not split into grains and wall
+    (:func:`texture_separation` under :data:`TEXTURE_SEPARATION_MIN`) or the frame centre is
+    not on the grains' side.
+    """
     h, w = tex.shape
     central = _central(tex.shape)
-    lvl_in = float(np.median(tex[central]))
-    lvl_out = float(np.percentile(tex, 5))
-    if not lvl_in > 2 * lvl_out:
-        raise CalibrationError(
-            f"no textured grain surface stands out from the wall in the frame; {HINT}"
-        )
-    thr = 0.5 * (lvl_in + lvl_out)
+    sep, lvl_in, lvl_out = texture_separation(tex)
     k = max(3, min(h, w) // 100) | 1
-    mask = (cv2.GaussianBlur(tex, (0, 0), k) > thr).astype(np.uint8)
+    sm = cv2.GaussianBlur(tex, (0, 0), k)
+    thr = 0.5 * (lvl_in + lvl_out)
+    if not (sep >= TEXTURE_SEPARATION_MIN and float(np.median(sm[central])) > thr):
+        raise CalibrationError(
+            f"no textured grain surface stands out from the wall in the frame (texture map "
+            f"levels {lvl_in:.3g} and {lvl_out:.3g}, {sep:.1f} standard deviations apart, "
+            f"needed {TEXTURE_SEPARATION_MIN:g}); {HINT}"
+        )
+    mask = (sm > thr).astype(np.uint8)
     mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((k, k), np.uint8))
     _n, labels = cv2.connectedComponents(mask)
     lab = labels[central & (mask > 0)]
