@@ -253,7 +253,7 @@ def test_scale_error_term_matches_a_shifted_profile() -> None:
 @pytest.mark.parametrize("off", [0.0, 0.015])
 def test_given_scale_is_checked_against_the_wall(ordered: Path, off: float) -> None:
     """A given scale a fraction `off` wrong moves every ring by that fraction of its radius.
-    At 400 px the wall's radius is good to about 0.25 % (its traced edge's 0.4 px bias over
+    At 400 px the wall's radius is good to about 0.28 % (its traced edge's 0.5 px bias over
     R = 180 px), so a scale 1.5 % off (under the 2 % refusal) must be reported, carried into
     omega_err and keep the rings honest; the true scale must pass quietly."""
     truth = xr.open_dataset(ordered / "truth.nc")

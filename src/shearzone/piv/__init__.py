@@ -3,9 +3,9 @@
 The stages, in the order the data flows (each a module; :func:`run_piv` chains them):
 
 - ``frames`` -- :class:`FrameSequence`, :func:`list_frames`: lazy, natural-sorted reading;
-- ``calibration`` (``wall_texture``, ``wall_edge``) -- :func:`calibrate`, :func:`find_wall`:
-  axis and scale from the image of the cell wall; ``centre`` -- :func:`check_center`: the
-  axis checked against the flow;
+- ``calibration`` (``wall_texture``, ``wall_edge``, ``wall_rays``) -- :func:`calibrate`,
+  :func:`find_wall`: axis and scale from the image of the cell wall; ``centre`` --
+  :func:`check_center`: the axis checked against the flow;
 - ``polar`` -- :func:`polar_grid`, :func:`unwrap_polar`, :func:`ring_spectra`: polar unwrapping;
 - ``accumulate`` -- the ensemble ring cross-spectra per lag and block of pairs;
 - ``order`` -- the frames checked to follow each other in a steady flow;

@@ -12,10 +12,12 @@ wall looks like: bright, dark, or about as bright as the grains. :func:`find_wal
    departure from the wall's level, fitted in sectors of rays, which is linear in the grains'
    share of a pixel and so unbiased on sharp, irregular texture cut by the wall.
 
-A fit is returned only when its edge lies where the texture ends (within 4 px, or 1 % of R) and
-enough sectors show a significant step; otherwise CalibrationError asks for --center-px and
---mm-per-px. A rim cut by the frame edge (non-square frames, an off-centre camera) leaves
-those rays out.
+The per-ray crossings of :mod:`~shearzone.piv.wall_rays` (the intensity step between the gaps
+of whole grains and the wall) are a second estimate: where both succeed they must agree within
+their measured biases. A fit is returned only when its edge lies where the texture ends (within
+4 px, or 1 % of R) and, for the step, enough sectors show a significant step on one circle;
+otherwise CalibrationError asks for --center-px and --mm-per-px. A rim cut by the frame edge
+(non-square frames, an off-centre camera) leaves those rays out.
 """
 
 from __future__ import annotations
@@ -45,6 +47,8 @@ STEP_EDGE_BIAS_PX = 0.5
 #: 400 px); a grain cut by the wall as bright as it moves the crossing inwards (0.07-0.12 px on
 #: photographs here, 0.51 px reported on a gravel photograph at 1000 px, issue 9).
 RAY_EDGE_BIAS_PX = 0.5
+#: Largest scatter of the per-ray crossings about their circle for one edge (px).
+RAY_SCATTER_MAX_PX = 1.0
 
 __all__ = ["Calibration", "Wall", "calibrate", "find_wall"]
 
@@ -140,10 +144,12 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         # the texture's end again, about the fit's centre: an independent estimate of the edge
         (cx, cy), r = fit.center_px, fit.radius_px
         r_e = texture_end(stack, cx, cy, r)
-        if not (abs(r - r_e) <= tol and math.hypot(cx - cx_t, cy - cy_t) <= tol):
+        # (the centre is checked by the fit itself: its edges lie on one circle; the coarse
+        # texture circle's centre is off by up to 5 px next to a dark ring)
+        if not abs(r - r_e) <= tol:
             raise CalibrationError(
                 f"{what}: edge at radius {r:.1f} px about ({cx:.1f}, {cy:.1f}), but the grain "
-                f"texture ends at {r_e:.1f} px (coarse circle about ({cx_t:.1f}, {cy_t:.1f}))"
+                f"texture ends at {r_e:.1f} px about that centre"
             )
         return fit
 
@@ -156,6 +162,14 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         tried.append(str(exc).split(";")[0])
     try:
         fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays)
+        # crossings on one sharp edge scatter by its blur, well under a pixel (0.15-0.25 px
+        # measured on both renderers and the photographs); rays scattering by more do not see
+        # one edge (a brick wall's courses: 2.4 px, the radius 1.2 px out)
+        if fit.fit_rms_px > RAY_SCATTER_MAX_PX:
+            raise CalibrationError(
+                f"the per-ray crossings scatter by {fit.fit_rms_px:.2f} px about their circle, "
+                f"more than one edge's {RAY_SCATTER_MAX_PX:g} px"
+            )
         fits.append(dataclasses.replace(where_texture_ends(fit, "rays"), bias_px=RAY_EDGE_BIAS_PX))
     except CalibrationError as exc:
         tried.append("rays: " + str(exc).split(";")[0])

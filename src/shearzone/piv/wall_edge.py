@@ -53,11 +53,13 @@ class Wall:
     center_px : (float, float)
         Centre (x = column, y = row), pixel-centre coordinates (px).
     radius_px : float
-        Radius where the grains' share of a pixel is one half (px).
+        Radius of the wall's inner edge (px): where the grains' share of a pixel is one half
+        (:func:`step_edge`), or the per-ray crossings' circle (:mod:`~shearzone.piv.wall_rays`).
     fit_rms_px : float
-        RMS distance of the sectors' edges from the circle (px).
+        RMS distance of the accepted edge points (sectors' edges or rays' crossings) from the
+        circle (px).
     n_points : int
-        Sectors whose edges the circle was fitted to.
+        Edge points (sectors or rays) the circle was fitted to.
     blur_px : float
         Median fitted width (Gaussian sigma) of the step: pixel area and lens blur (px).
     step_z : float
