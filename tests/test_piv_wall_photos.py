@@ -8,8 +8,8 @@ independent tester's footage, and a dark or grain-grey wall was refused or found
 
 Measured (2026-12-18, 5 frames, 500 and 1000 px, zoom 0.6 and 1, i.e. grains about 5-14 px): on
 gravel and grass, all 24 cases found, radius within 0.16 px and axis within 0.19 px of the
-truth; brick (bricks 15-25 px, courses that are themselves steps) found in 4 of 12, refused in
-the other 8, never wrong.
+truth; brick (bricks 15-25 px, courses that are themselves steps) found in 3 of 12, refused in
+the other 9, never wrong.
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def test_wall_found_within_its_stated_error(tmp_path, photo, wall, zoom):
 @pytest.mark.parametrize("wall", ["bright", "dark", "similar"])
 def test_brick_is_found_or_refused(tmp_path, wall):
     # bricks about 15 px wide at zoom 0.6 whose faces are nearly as smooth as a wall, and
-    # courses that are steps of their own: found in 4 of 12 cases of the benchmark, refused in
+    # courses that are steps of their own: found in 3 of 12 cases of the benchmark, refused in
     # the rest; whichever, never a wall off by more than its stated error
     case = _case(photo="brick", wall=wall, zoom=0.6)
     try:
