@@ -4,20 +4,25 @@ The cell radius R is "where the grains end and the wall begins" (interface.md), 
 wall looks like: bright, dark, or about as bright as the grains. :func:`find_wall` chains
 
 1. the coarse circle from the grain texture (:mod:`~shearzone.piv.wall_texture`): the grains
-   are the textured region, good to 1-3 px;
-2. the fine edge (:mod:`~shearzone.piv.wall_edge`): the intensity step between the gaps of the
-   grains and the wall, on 1440 rays with sub-pixel crossings. First seeded by the bright cell
-   on a dark surround; when that fails or disagrees with the texture, seeded by the texture
-   circle with the polarity of the wall against the gaps.
+   are the textured region, good to a few px (more next to a dark ring, whose two sharp edges
+   blur into the texture map);
+2. where the grains' texture along circles ends (:func:`~shearzone.piv.wall_edge.texture_end`),
+   good to about a px whatever the wall's brightness;
+3. the fine edge (:func:`~shearzone.piv.wall_edge.step_edge`): the step of the image's RMS
+   departure from the wall's level, fitted in sectors of rays, which is linear in the grains'
+   share of a pixel and so unbiased on sharp, irregular texture cut by the wall.
 
-A fit is returned only when its edge is where the texture ends (within max(4 px, 1.5 %)) and
-its centre near the texture circle's; otherwise CalibrationError asks for --center-px and
---mm-per-px. A rim cut by the frame edge (non-square frames, an off-centre camera) leaves
-those rays out.
+The per-ray crossings of :mod:`~shearzone.piv.wall_rays` (the intensity step between the gaps
+of whole grains and the wall) are a second estimate: where both succeed they must agree within
+their measured biases. A fit is returned only when its edge lies where the texture ends (within
+4 px, or 1 % of R) and, for the step, enough sectors show a significant step on one circle;
+otherwise CalibrationError asks for --center-px and --mm-per-px. A rim cut by the frame edge
+(non-square frames, an off-centre camera) leaves those rays out.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -26,8 +31,24 @@ import numpy as np
 from shearzone.errors import CalibrationError
 
 from ._circle import HINT, sample_rays
-from .wall_edge import Wall, bright_surround_edge, bright_wall_edge, dark_wall_edge
+from .wall_edge import Wall, step_edge, texture_end
+from .wall_rays import bright_surround_edge, bright_wall_edge, dark_wall_edge
 from .wall_texture import texture_circle, texture_disk, texture_edge, texture_map
+
+#: Largest bias of :func:`~shearzone.piv.wall_edge.step_edge`'s radius measured (px): +0.29 to
+#: +0.48 on ``shearzone.data_synthetic`` at 400 px (five seeds; whole 3.6 px beads against the
+#: wall, their gaps and blurred limbs smear the step outwards), +0.07 at 1000 px; -0.12 to
+#: -0.02 on ``tests/independent_footage`` (600 and 1000 px, bright and grain-grey walls);
+#: within 0.16 on three photographs cut by bright, dark and grain-grey walls at 500 and
+#: 1000 px (issue 9).
+STEP_EDGE_BIAS_PX = 0.5
+#: Largest bias of the per-ray crossings (:mod:`~shearzone.piv.wall_rays`) measured (px): grains
+#: touching the wall spill their blurred edges over it (0.3 px outwards on data_synthetic at
+#: 400 px); a grain cut by the wall as bright as it moves the crossing inwards (0.07-0.12 px on
+#: photographs here, 0.51 px reported on a gravel photograph at 1000 px, issue 9).
+RAY_EDGE_BIAS_PX = 0.5
+#: Largest scatter of the per-ray crossings about their circle for one edge (px).
+RAY_SCATTER_MAX_PX = 1.0
 
 __all__ = ["Calibration", "Wall", "calibrate", "find_wall"]
 
@@ -52,7 +73,10 @@ class Calibration:
     wall_fit_rms_px : float
         RMS distance of the accepted edge points from the fitted circle (px).
     n_edge_points : int
-        Edge points accepted by the fit.
+        Edge points (sectors or rays) accepted by the fit.
+    wall_edge_bias_px : float
+        The largest bias measured for the method that found the wall's radius (px); NaN when
+        the wall was not measured.
     """
 
     center_px: tuple[float, float]
@@ -62,6 +86,7 @@ class Calibration:
     scale_source: str = "given"
     wall_fit_rms_px: float = float("nan")
     n_edge_points: int = 0
+    wall_edge_bias_px: float = float("nan")
 
 
 def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
@@ -78,8 +103,8 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     Returns
     -------
     Wall
-        Centre (px, pixel-centre coordinates), radius of the wall's inner edge (px), RMS fit
-        residual (px), and the number of edge points used.
+        Centre (px, pixel-centre coordinates), radius of the wall's inner edge (px), RMS
+        scatter of the sectors' edges about it (px), and the number of sectors used.
 
     Raises
     ------
@@ -90,24 +115,102 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     Notes
     -----
     The grains are the textured region (:func:`~shearzone.piv.wall_texture.texture_map`),
-    whatever the brightness of the wall. The texture gives a coarse circle (the textured
-    component at the frame centre, then the fall of the angular median of the texture about
-    its centre, good to a few px); the intensity step between the gaps of the grains and the
-    wall gives the fine edge:
-
-    - a wall brighter than the gaps: seeded by the bright cell on a dark surround, or by the
-      texture circle when that seed is not consistent with it;
-    - a wall darker than the gaps: the mirror search.
-
-    Any fit is accepted only when its radius is within ``max(4 px, 1.5 %)`` of where the
-    texture ends and its centre within ``max(3 px, 1 %)`` of the texture circle's.
+    whatever the brightness of the wall: the textured component at the frame centre gives a
+    coarse circle; the fall of the grains' texture along circles about it
+    (:func:`~shearzone.piv.wall_edge.texture_end`) a seed good to about a pixel; the step of
+    the image's departure from the wall's level (:func:`~shearzone.piv.wall_edge.step_edge`)
+    the edge. The two last are independent estimates of the same edge, both linear in the
+    grains' share of a pixel: the fit is accepted only within ``max(4 px, 1 %)`` of the seed.
     """
     arr = np.asarray(image, dtype=np.float32)
     stack = arr if arr.ndim == 3 else arr[None]
-    img = stack.mean(axis=0) if arr.ndim == 3 else arr
+    img = stack.mean(axis=0)
     tex = texture_map(stack)
-    cx_d, cy_d, r_d = texture_disk(tex)
+    try:
+        cx_d, cy_d, r_d = texture_disk(tex)
+    except CalibrationError:
+        # a lens blur of 1-2 px wipes out the grains' finest texture while the sensor's noise
+        # stays: look at twice the scale (the texture map's contrast on blurred photographs
+        # 1.2-1.9 at 1.5 px, issue 9)
+        tex = texture_map(stack, scale_px=3.0)
+        cx_d, cy_d, r_d = texture_disk(tex)
     cx_t, cy_t, r_t, rms_t = texture_circle(tex, cx_d, cy_d, r_d)
+    r_s = texture_end(stack, cx_t, cy_t, r_t)
+    if not np.isfinite(r_s):
+        raise CalibrationError(f"no edge of the grain texture found; {HINT}")
+    tol = max(4.0, 0.01 * r_s)
+
+    def where_texture_ends(fit: Wall, what: str) -> Wall:
+        # the texture's end again, about the fit's centre: an independent estimate of the edge
+        (cx, cy), r = fit.center_px, fit.radius_px
+        r_e = texture_end(stack, cx, cy, r)
+        # (the centre is checked by the fit itself: its edges lie on one circle; the coarse
+        # texture circle's centre is off by up to 5 px next to a dark ring)
+        if not abs(r - r_e) <= tol:
+            raise CalibrationError(
+                f"{what}: edge at radius {r:.1f} px about ({cx:.1f}, {cy:.1f}), but the grain "
+                f"texture ends at {r_e:.1f} px about that centre"
+            )
+        return fit
+
+    tried: list[str] = []
+    fits: list[Wall] = []
+    try:
+        fit = step_edge(stack, cx_t, cy_t, r_s, slack_px=tol, n_rays=n_rays)
+        fits.append(dataclasses.replace(where_texture_ends(fit, "step"), bias_px=STEP_EDGE_BIAS_PX))
+    except CalibrationError as exc:
+        tried.append(str(exc).split(";")[0])
+    try:
+        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays)
+        # crossings on one sharp edge scatter by its blur, well under a pixel (0.15-0.25 px
+        # measured on both renderers and the photographs); rays scattering by more do not see
+        # one edge (a brick wall's courses: 2.4 px, the radius 1.2 px out)
+        if fit.fit_rms_px > RAY_SCATTER_MAX_PX:
+            raise CalibrationError(
+                f"the per-ray crossings scatter by {fit.fit_rms_px:.2f} px about their circle, "
+                f"more than one edge's {RAY_SCATTER_MAX_PX:g} px"
+            )
+        fits.append(dataclasses.replace(where_texture_ends(fit, "rays"), bias_px=RAY_EDGE_BIAS_PX))
+    except CalibrationError as exc:
+        tried.append("rays: " + str(exc).split(";")[0])
+    if len(fits) == 2:
+        step, rays = fits
+        # two estimates of one edge, each within its bias of it, must agree within the sum of
+        # their biases and three of their statistical errors
+        stat = math.hypot(
+            step.fit_rms_px / math.sqrt(step.n_points), rays.fit_rms_px / math.sqrt(rays.n_points)
+        )
+        agree = step.bias_px + rays.bias_px + 3 * stat
+        d_r = step.radius_px - rays.radius_px
+        d_c = math.hypot(
+            step.center_px[0] - rays.center_px[0], step.center_px[1] - rays.center_px[1]
+        )
+        if abs(d_r) > agree or d_c > agree:
+            raise CalibrationError(
+                f"two estimates of the cell wall's edge disagree: the departure step at radius "
+                f"{step.radius_px:.2f} px, the per-ray crossings at {rays.radius_px:.2f} px "
+                f"({d_c:.2f} px apart in centre; they may differ by {agree:.2f} px); {HINT}"
+            )
+        return step
+    if fits:
+        return fits[0]
+    raise CalibrationError(
+        f"the cell wall's edge could not be found where the grain texture ends "
+        f"({'; '.join(tried)}); {HINT}"
+    )
+
+
+def _ray_edge(
+    img: np.ndarray, tex: np.ndarray, circle: tuple[float, float, float, float], n_rays: int
+) -> Wall:
+    """The per-ray edge search (:mod:`~shearzone.piv.wall_rays`) seeded by the texture circle.
+
+    First seeded by the bright cell on a dark surround; when that fails or disagrees with the
+    texture, seeded by the texture circle with the polarity of the wall against the gaps. A fit
+    is accepted only when its radius is within ``max(4 px, 1.5 %)`` of where the texture map
+    ends and its centre within ``max(3 px, 1 %)`` of the texture circle's.
+    """
+    cx_t, cy_t, r_t, rms_t = circle
     _r, drop = texture_edge(tex, cx_t, cy_t, r_t)
     if not drop > 0.15:
         raise CalibrationError(f"no edge of the grain texture found; {HINT}")
@@ -148,10 +251,7 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         tried.append("texture-seeded edge not where the texture ends")
     except CalibrationError as exc:
         tried.append(str(exc).split(";")[0])
-    raise CalibrationError(
-        f"the cell wall's edge could not be found where the grain texture ends "
-        f"({'; '.join(tried)}); {HINT}"
-    )
+    raise CalibrationError(f"{'; '.join(tried)}; {HINT}")
 
 
 def _check_given(
@@ -275,4 +375,5 @@ def calibrate(
         scale_source="given" if given_s is not None else "wall",
         wall_fit_rms_px=wall.fit_rms_px,
         n_edge_points=wall.n_points,
+        wall_edge_bias_px=wall.bias_px,
     )
