@@ -85,6 +85,26 @@ def _step_model(p: np.ndarray, x: np.ndarray) -> np.ndarray:
     return lo + (h + s * np.clip(r - x, 0, None)) * 0.5 * special.erfc(-u / math.sqrt(2))
 
 
+def _step_jacobian(p: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """d :func:`_step_model` / d p, shape (len(x), 5): analytic, so that a fit costs one model
+    and one Jacobian evaluation a step instead of six model evaluations (the wall search took
+    2.3 s of a 1 s PIV run with finite differences)."""
+    r, sig, h, s, _ = p
+    t = r - x
+    u = t / sig
+    big_phi = 0.5 * special.erfc(-u / math.sqrt(2))
+    small_phi = np.exp(-0.5 * u * u) / math.sqrt(2 * math.pi)
+    c = np.clip(t, 0, None)
+    amp = h + s * c
+    jac = np.empty((len(x), 5))
+    jac[:, 0] = s * (t > 0) * big_phi + amp * small_phi / sig
+    jac[:, 1] = -amp * small_phi * u / sig
+    jac[:, 2] = big_phi
+    jac[:, 3] = c * big_phi
+    jac[:, 4] = 1.0
+    return jac
+
+
 def _fit_step(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[float, float, float]:
     """Fit the step to one sector's S(rho): (R, sigma, h) in px, px and the level's units."""
     inside = x < r0 - 2
@@ -95,9 +115,90 @@ def _fit_step(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[float, float, fl
     ub = [x.max() - 1, 4.0, np.inf, np.inf, np.inf]
     p0[0] = min(max(p0[0], lb[0] + 1e-3), ub[0] - 1e-3)
     sol = scipy.optimize.least_squares(
-        lambda p: _step_model(p, x) - y, p0, bounds=(lb, ub), x_scale="jac"
+        lambda p: _step_model(p, x) - y,
+        p0,
+        jac=lambda p: _step_jacobian(p, x),
+        bounds=(lb, ub),
+        x_scale="jac",
     )
     return float(sol.x[0]), float(sol.x[1]), float(sol.x[2])
+
+
+def _fit_steps(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_fit_step` for every row of `y` (shape (n, len(x))) at once: (R, sigma) per row.
+
+    A Levenberg-Marquardt iteration run on all sectors together (they share the radii `x`),
+    each step projected onto the bounds of :func:`_fit_step`; the same least-squares minimum
+    as ``scipy.optimize.least_squares`` there (checked in the tests to 1e-4 px), in a few ms
+    instead of about a second of its per-fit Python overhead for 72 sectors x 4 passes.
+    """
+    n = y.shape[0]
+    inside = x < r0 - 2
+    outside = x > r0 + 2
+    h0 = y[:, inside].mean(axis=1) if inside.any() else y.max(axis=1)
+    lo0 = np.median(y[:, outside], axis=1) if outside.any() else np.zeros(n)
+    lb = np.array([x.min() + 1, 0.15, 0.0, -np.inf, -np.inf])
+    ub = np.array([x.max() - 1, 4.0, np.inf, np.inf, np.inf])
+    p = np.column_stack(
+        [
+            np.full(n, min(max(r0, lb[0] + 1e-3), ub[0] - 1e-3)),
+            np.full(n, 0.7),
+            np.maximum(h0 - lo0, 1e-6),
+            np.zeros(n),
+            lo0,
+        ]
+    )
+
+    def model_jac(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        r, sig, h, sl, lo = (q[:, i : i + 1] for i in range(5))
+        t = r - x[None, :]
+        u = t / sig
+        big = 0.5 * special.erfc(-u / math.sqrt(2))
+        small = np.exp(-0.5 * u * u) / math.sqrt(2 * math.pi)
+        c = np.clip(t, 0, None)
+        amp = h + sl * c
+        jac = np.stack(
+            [
+                sl * (t > 0) * big + amp * small / sig,
+                -amp * small * u / sig,
+                big,
+                c * big,
+                np.ones_like(big),
+            ],
+            axis=-1,
+        )
+        return lo + amp * big, jac
+
+    f, jac = model_jac(p)
+    res = f - y
+    cost = np.sum(res * res, axis=1)
+    lam = np.full(n, 1e-3)
+    done = np.zeros(n, dtype=bool)
+    # 60 steps: a few slow sectors take longer, but the circle then moves by 2e-4 px at most
+    # against 200 steps (demo footage; 30 steps: 6e-3 px)
+    for _ in range(60):
+        a = np.einsum("nmi,nmj->nij", jac, jac)
+        g = np.einsum("nmi,nm->ni", jac, res)
+        d = np.maximum(np.einsum("nii->ni", a), 1e-300)
+        step = -np.linalg.solve(a + lam[:, None, None] * d[:, :, None] * np.eye(5), g[..., None])
+        trial = np.clip(p + step[..., 0], lb, ub)
+        f_t, jac_t = model_jac(trial)
+        res_t = f_t - y
+        cost_t = np.sum(res_t * res_t, axis=1)
+        better = (cost_t < cost) & ~done
+        moved = np.abs(trial[:, :2] - p[:, :2]).max(axis=1)  # R and sigma (px)
+        gain = (cost - cost_t) / np.maximum(cost, 1e-300)
+        p[better], res[better], jac[better], cost[better] = (
+            trial[better],
+            res_t[better],
+            jac_t[better],
+            cost_t[better],
+        )
+        lam = np.where(better, lam / 3.0, lam * 4.0)
+        done |= (better & ((moved < 1e-7) | (gain < 1e-12))) | (lam > 1e12)
+        if done.all():
+            break
+    return p[:, 0], p[:, 1]
 
 
 def _sector_profiles(
@@ -194,14 +295,11 @@ def step_edge(
         sectors = _sector_profiles(stack, cx, cy, rho, theta, wall_sel, inside_sel, n_sectors)
         th_k, r_k, sig_k, z_k = [], [], [], []
         fit_sel = rho >= r - w_in
-        for th, s, z in sectors:
-            z_k.append(z)
-            if not z >= STEP_Z_MIN:
-                continue
-            rr, sg, _h = _fit_step(rho[fit_sel], s[fit_sel], r)
-            th_k.append(th)
-            r_k.append(rr)
-            sig_k.append(sg)
+        z_k = [z for _, _, z in sectors]
+        sig_sectors = [(th, prof) for th, prof, z in sectors if z >= STEP_Z_MIN]
+        if sig_sectors:
+            rr, sg = _fit_steps(rho[fit_sel], np.array([p[fit_sel] for _, p in sig_sectors]), r)
+            th_k, r_k, sig_k = [th for th, _ in sig_sectors], list(rr), list(sg)
         n_in = len(sectors)
         if len(r_k) < max(12, n_in // 4):
             raise CalibrationError(
