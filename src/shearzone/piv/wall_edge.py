@@ -106,7 +106,11 @@ def _step_jacobian(p: np.ndarray, x: np.ndarray) -> np.ndarray:
 
 
 def _fit_step(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[float, float, float]:
-    """Fit the step to one sector's S(rho): (R, sigma, h) in px, px and the level's units."""
+    """Fit the step to one sector's S(rho): (R, sigma, h) in px, px and the level's units.
+
+    The reference fit (scipy's bounded least squares, one sector at a time); the search itself
+    uses :func:`_fit_steps`, which ``tests/test_piv_wall_step.py`` checks against it.
+    """
     inside = x < r0 - 2
     h0 = float(np.mean(y[inside])) if inside.any() else float(np.max(y))
     lo0 = float(np.median(y[x > r0 + 2])) if (x > r0 + 2).any() else 0.0
@@ -129,7 +133,7 @@ def _fit_steps(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[np.ndarray, np.
 
     A Levenberg-Marquardt iteration run on all sectors together (they share the radii `x`),
     each step projected onto the bounds of :func:`_fit_step`; the same least-squares minimum
-    as ``scipy.optimize.least_squares`` there (checked in the tests to 1e-4 px), in a few ms
+    as ``scipy.optimize.least_squares`` there (``tests/test_piv_wall_step.py``: to 1e-4 px), in ms
     instead of about a second of its per-fit Python overhead for 72 sectors x 4 passes.
     """
     n = y.shape[0]
