@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import os
 import warnings
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -16,7 +17,7 @@ from shearzone.errors import InputError
 from shearzone.experiment import Experiment, merge_overrides, read_experiment
 
 from ._params import PivParams
-from .calibration import Calibration, calibrate
+from .calibration import Calibration, _check_given, calibrate
 from .centre import check_center
 from .frames import FrameSequence, video_fps
 from .order import check_order
@@ -119,6 +120,73 @@ def _fps_from_video(exp: Experiment, src: Path) -> Experiment:
     return exp
 
 
+def _checks(
+    frames: FrameSequence,
+    exp: Experiment,
+    params: PivParams,
+    cal: Calibration,
+    cal_frames: np.ndarray,
+) -> tuple[Calibration, tuple[float, float], dict[str, Any], Any]:
+    """The texture spectrum, the frame-order check and the axis check against the flow.
+
+    Returns ``(cal, center, centre_attrs, spectrum)``: `cal` with the axis the flow refined (if
+    it did), that axis, the check's attributes and the texture spectrum.
+    """
+    grain_px = exp.grain_diameter_mm / cal.mm_per_px
+    # the texture's spectrum on the first two calibration frames (the first, and one a quarter
+    # into the video) sets the prefilter of the order check and of the measurement
+    spectrum = texture_spectrum_or_none(
+        cal_frames[:2], cal.center_px, exp.cell_radius_mm / cal.mm_per_px
+    )
+    check_order(
+        frames,
+        cal.center_px,
+        cal.mm_per_px,
+        cell_radius_mm=exp.cell_radius_mm,
+        prefilter_sigma_px=params.prefilter_for(grain_px, spectrum),
+    )
+    center = cal.center_px
+    centre_attrs: dict[str, Any] = {}
+    if params.refine_center:
+        given = exp.center_px is not None
+        # a given axis is checked like a found one; the flow's own offset from the lamp-facing
+        # highlights (~0.06 grain) sets how small an offset it may act on; the wall's centre is
+        # better than that, so a found axis is moved only for gross offsets
+        chk = check_center(
+            frames,
+            center,
+            cal.mm_per_px,
+            fps=exp.fps,
+            cell_radius_mm=exp.cell_radius_mm,
+            min_offset_px=max(0.5, 0.15 * grain_px) if given else 1.5,
+        )
+        centre_attrs = {
+            "center_check_offset_px_x": chk.offset_px[0],
+            "center_check_offset_px_y": chk.offset_px[1],
+            "center_check_err_px": chk.err_px,
+        }
+        what = "given axis" if given else "wall's centre"
+        if chk.refined:
+            center = chk.center_px
+            cal = dataclasses.replace(
+                cal, center_px=center, center_source="given+flow" if given else "wall+flow"
+            )
+            if given:
+                warnings.warn(
+                    f"the flow's axis is ({chk.offset_px[0]:+.2f}, {chk.offset_px[1]:+.2f}) px "
+                    f"off the given axis; using the flow's axis ({center[0]:.2f}, "
+                    f"{center[1]:.2f})",
+                    stacklevel=3,
+                )
+        elif chk.significant:
+            warnings.warn(
+                f"the flow suggests the axis is off the {what} by "
+                f"({chk.offset_px[0]:.2f}, {chk.offset_px[1]:.2f}) px; not applied",
+                stacklevel=3,
+            )
+    return cal, center, centre_attrs, spectrum
+
+
 def run_piv(
     frames_path: str | os.PathLike[str],
     *,
@@ -198,64 +266,43 @@ def run_piv(
             "(two pairs at lag 1, one for each of the two blocks that give omega_err)"
         )
     cal_frames = _calibration_frames(frames)
-    cal = calibrate(
-        cal_frames,
-        cell_radius_mm=exp.cell_radius_mm,
-        center_px=exp.center_px,
-        mm_per_px=exp.mm_per_px,
+    cal_kw = dict(
+        cell_radius_mm=exp.cell_radius_mm, center_px=exp.center_px, mm_per_px=exp.mm_per_px
     )
-    grain_px = exp.grain_diameter_mm / cal.mm_per_px
-    # the texture's spectrum on the first two calibration frames (the first, and one a quarter
-    # into the video) sets the prefilter of the order check and of the measurement
-    spectrum = texture_spectrum_or_none(
-        cal_frames[:2], cal.center_px, exp.cell_radius_mm / cal.mm_per_px
-    )
-    check_order(
-        frames,
-        cal.center_px,
-        cal.mm_per_px,
-        cell_radius_mm=exp.cell_radius_mm,
-        prefilter_sigma_px=params.prefilter_for(grain_px, spectrum),
-    )
-    center = cal.center_px
-    centre_attrs: dict[str, Any] = {}
-    if params.refine_center:
-        given = exp.center_px is not None
-        # a given axis is checked like a found one; the flow's own offset from the lamp-facing
-        # highlights (~0.06 grain) sets how small an offset it may act on; the wall's centre is
-        # better than that, so a found axis is moved only for gross offsets
-        chk = check_center(
-            frames,
-            center,
-            cal.mm_per_px,
-            fps=exp.fps,
-            cell_radius_mm=exp.cell_radius_mm,
-            min_offset_px=max(0.5, 0.15 * grain_px) if given else 1.5,
+    pool = None
+    if exp.center_px is not None and exp.mm_per_px is not None:
+        # both given: the wall search only checks them (about 1 s at 1000 px), so it runs on
+        # the other core while the frame order and the axis are checked with the given values
+        _check_given(
+            None,
+            (int(cal_frames.shape[-2]), int(cal_frames.shape[-1])),
+            exp.cell_radius_mm,
+            (float(exp.center_px[0]), float(exp.center_px[1])),
+            None,
+            center_tol_px=0,
+            scale_tol=0,
         )
-        centre_attrs = {
-            "center_check_offset_px_x": chk.offset_px[0],
-            "center_check_offset_px_y": chk.offset_px[1],
-            "center_check_err_px": chk.err_px,
-        }
-        what = "given axis" if given else "wall's centre"
-        if chk.refined:
-            center = chk.center_px
+        pool = ThreadPoolExecutor(1, thread_name_prefix="shearzone-wall-check")
+        cal_later = pool.submit(calibrate, cal_frames, **cal_kw)
+        cal = Calibration((float(exp.center_px[0]), float(exp.center_px[1])), float(exp.mm_per_px))
+    else:
+        cal = calibrate(cal_frames, **cal_kw)
+    try:
+        # the checks' warnings wait for the wall's verdict: a refused calibration is one error,
+        # not a warning about the axis it refuses and then the error
+        with warnings.catch_warnings(record=True) as said:
+            warnings.simplefilter("always")
+            cal, center, centre_attrs, spectrum = _checks(frames, exp, params, cal, cal_frames)
+        if pool is not None:
+            checked = cal_later.result()  # its CalibrationError, if any, is raised here
             cal = dataclasses.replace(
-                cal, center_px=center, center_source="given+flow" if given else "wall+flow"
+                checked, center_px=cal.center_px, center_source=cal.center_source
             )
-            if given:
-                warnings.warn(
-                    f"the flow's axis is ({chk.offset_px[0]:+.2f}, {chk.offset_px[1]:+.2f}) px "
-                    f"off the given axis; using the flow's axis ({center[0]:.2f}, "
-                    f"{center[1]:.2f})",
-                    stacklevel=2,
-                )
-        elif chk.significant:
-            warnings.warn(
-                f"the flow suggests the axis is off the {what} by "
-                f"({chk.offset_px[0]:.2f}, {chk.offset_px[1]:.2f}) px; not applied",
-                stacklevel=2,
-            )
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
+    for w in said:
+        warnings.warn(w.message, stacklevel=2)
     attrs: dict[str, Any] = {
         "source": str(src),
         "fill_height_mm": np.nan if exp.fill_height_mm is None else float(exp.fill_height_mm),
