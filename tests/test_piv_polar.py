@@ -274,22 +274,31 @@ def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator)
 
 
 def test_block_refinement_and_lobe_kernel_match_the_plain_path(rng: np.random.Generator) -> None:
-    """refine_peaks (all blocks in one numba call) against refine_peak block by block, and the
-    numba lobe walk of correlation_peak against a plain numpy walk, on random spectra.
+    """refine_peaks_grid (every block of every lag in one numba call) against refine_peak block
+    by block, and the numba lobe walk of correlation_peak against a plain numpy walk, on random
+    spectra.
 
     Same operations in the same order, no fastmath: equal to the last bit (tolerance 0).
     """
-    from shearzone.piv.correlation import _outside_lobe_max, refine_peak, refine_peaks
+    from shearzone.piv.correlation import _outside_lobe_max, refine_peak, refine_peaks_grid
 
     nk = 120
     k = np.arange(nk)
-    base = np.exp(-2j * np.pi * k * 0.013) * np.exp(-k / 40.0)
-    blocks = base + 0.3 * (rng.standard_normal((8, nk)) + 1j * rng.standard_normal((8, nk)))
+    shifts = np.array([0.013, 0.026])  # two lags, each started from its own peak
+    base = np.exp(-2j * np.pi * k[None, None, :] * shifts[:, None, None]) * np.exp(-k / 40.0)
+    blocks = base + 0.3 * (rng.standard_normal((2, 8, nk)) + 1j * rng.standard_normal((2, 8, nk)))
     w = ((k >= 1) & (k < 100)).astype(float)
-    phi, ok = refine_peaks(blocks, w, 2 * np.pi * 0.013, 2 * np.pi / (8 * nk))
-    for b in range(8):
-        want = refine_peak(blocks[b], w, 2 * np.pi * 0.013, 2 * np.pi / (8 * nk))
-        assert (phi[b], bool(ok[b])) == want
+    use = np.ones((2, 8), dtype=bool)
+    use[1, 3] = False  # a block without pairs is not refined
+    dphi = 2 * np.pi / (8 * nk)
+    phi, ok = refine_peaks_grid(blocks, w, 2 * np.pi * shifts, use, dphi)
+    for li in range(2):
+        for b in range(8):
+            if not use[li, b]:
+                assert np.isnan(phi[li, b]) and not ok[li, b]
+                continue
+            want = refine_peak(blocks[li, b], w, 2 * np.pi * shifts[li], dphi)
+            assert (phi[li, b], bool(ok[li, b])) == want
     for _ in range(20):
         f = np.cumsum(rng.standard_normal(256))
         j = int(np.argmax(f))

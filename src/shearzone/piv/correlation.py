@@ -26,7 +26,6 @@ __all__ = [
     "correlation_peak",
     "correlation_peaks",
     "refine_peak",
-    "refine_peaks",
     "refine_peaks_grid",
 ]
 
@@ -140,17 +139,6 @@ def _outside_lobe_max(f, j):  # pragma: no cover - numba
 
 
 @numba.njit(cache=True, nogil=True)
-def _newton_rows(cr, ci, phi0, dphi):  # pragma: no cover - numba
-    """:func:`_newton` from `phi0` on every row of ``cr + i ci``."""
-    n = cr.shape[0]
-    phi = np.empty(n)
-    ok = np.zeros(n, dtype=np.bool_)
-    for b in range(n):
-        phi[b], ok[b] = _newton(cr[b], ci[b], phi0, dphi)
-    return phi, ok
-
-
-@numba.njit(cache=True, nogil=True)
 def _newton_grid(cr, ci, phi0, use, dphi):  # pragma: no cover - numba
     """:func:`_newton` on every row ``[l, b]`` of ``cr + i ci`` (shape (n_l, n_b, n_k)) where
     ``use[l, b]``, from ``phi0[l]``; NaN and False elsewhere."""
@@ -179,17 +167,6 @@ def refine_peaks_grid(
         np.asarray(phi0, dtype=float),
         np.asarray(use, dtype=np.bool_),
         float(dphi),
-    )
-
-
-def refine_peaks(cross: np.ndarray, weights: np.ndarray, phi0: float, dphi: float):
-    """:func:`refine_peak` on every row of `cross` (shape (n, n_k)), in one call.
-
-    Returns ``(phi, converged)``, arrays of shape (n,); the same numbers as row by row.
-    """
-    wc = weights * cross
-    return _newton_rows(
-        np.ascontiguousarray(wc.real), np.ascontiguousarray(wc.imag), float(phi0), float(dphi)
     )
 
 

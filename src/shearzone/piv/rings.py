@@ -128,13 +128,11 @@ def lag_estimates(
     n_lags = cross.shape[0]
     total = cross.sum(axis=1)
     npt = npairs.sum(axis=1)
-    out: list[LagEstimate | None] = [None] * n_lags
+    none = LagEstimate(np.nan, np.nan, np.nan, np.nan, False)
+    out = [none] * n_lags
     live = [li for li in range(n_lags) if npt[li] != 0 and power > 0]
-    for li in range(n_lags):
-        if li not in live:
-            out[li] = LagEstimate(np.nan, np.nan, np.nan, np.nan, False)
     if not live:
-        return out  # type: ignore[return-value]
+        return out
     norms = np.array([float(npt[li]) * power for li in live])
     peaks = correlation_peaks(total[live], weights, norms, max_shift_fraction=p.max_shift_fraction)
     # every block of every lag with a peak, refined in one call
@@ -149,7 +147,7 @@ def lag_estimates(
     phis, oks = refine_peaks_grid(cross, weights, phi0, use, dphi)
     for li, pk in zip(live, peaks, strict=True):
         out[li] = _block_scatter(phis[li][use[li]], oks[li][use[li]], cross.shape[1], nk, pk, p)
-    return out  # type: ignore[return-value]
+    return out
 
 
 def _block_scatter(
@@ -360,17 +358,13 @@ def measure_rings(acc: RingAccumulator, *, dt_s: float, params: PivParams | None
     ratio = np.full(n, np.nan)
     valid = np.zeros(n, dtype=np.int8)
     n_disagree = 0
-
-    def ring(i: int) -> list[LagEstimate]:
-        o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
-        w = tex.weights[i]
-        pw = float(np.dot(w, acc.power[o0:o1]))
-        return lag_estimates(acc.cross[:, :, o0:o1], acc.n_pairs, w, pw, p)
-
     for i in range(n):
         if not tex.measurable[i]:
             continue
-        ests = ring(i)
+        o0, o1 = int(g.ring_offset[i]), int(g.ring_offset[i + 1])
+        w = tex.weights[i]
+        pw = float(np.dot(w, acc.power[o0:o1]))
+        ests = lag_estimates(acc.cross[:, :, o0:o1], acc.n_pairs, w, pw, p)
         ch = consistent_lag(ests, acc.lags, dt_s, p.max_lag_disagreement)
         if ch is None:
             if any(e.ok for e in ests):
