@@ -50,7 +50,7 @@ RAY_EDGE_BIAS_PX = 0.5
 #: Largest scatter of the per-ray crossings about their circle for one edge (px).
 RAY_SCATTER_MAX_PX = 1.0
 
-__all__ = ["Calibration", "Wall", "calibrate", "find_wall"]
+__all__ = ["Calibration", "Wall", "calibrate", "find_wall", "given_calibration"]
 
 
 @dataclass(frozen=True)
@@ -294,6 +294,35 @@ def _check_given(
                 f"the wall gives {cell_radius_mm / r_px:.5g} mm/px: fix --mm-per-px or "
                 "--cell-radius-mm, or omit --mm-per-px to use the wall"
             )
+
+
+def given_calibration(
+    shape: tuple[int, int],
+    cell_radius_mm: float,
+    center_px: tuple[float, float],
+    mm_per_px: float,
+) -> Calibration:
+    """A given axis and scale, checked against the frame only (not yet against the wall).
+
+    Parameters
+    ----------
+    shape : (int, int)
+        Frame shape (rows, columns).
+    cell_radius_mm : float
+        R, the inner radius of the wall (mm).
+    center_px : (float, float)
+        Given axis (x, y) in px.
+    mm_per_px : float
+        Given scale (mm/px).
+
+    Raises
+    ------
+    CalibrationError
+        The axis lies outside the frame.
+    """
+    c = (float(center_px[0]), float(center_px[1]))
+    _check_given(None, shape, cell_radius_mm, c, None, center_tol_px=0, scale_tol=0)
+    return Calibration(c, float(mm_per_px))
 
 
 def calibrate(

@@ -17,7 +17,7 @@ from shearzone.errors import InputError
 from shearzone.experiment import Experiment, merge_overrides, read_experiment
 
 from ._params import PivParams
-from .calibration import Calibration, _check_given, calibrate
+from .calibration import Calibration, calibrate, given_calibration
 from .centre import check_center
 from .frames import FrameSequence, video_fps
 from .order import check_order
@@ -126,11 +126,11 @@ def _checks(
     params: PivParams,
     cal: Calibration,
     cal_frames: np.ndarray,
-) -> tuple[Calibration, tuple[float, float], dict[str, Any], Any]:
+) -> tuple[Calibration, dict[str, Any], Any]:
     """The texture spectrum, the frame-order check and the axis check against the flow.
 
-    Returns ``(cal, center, centre_attrs, spectrum)``: `cal` with the axis the flow refined (if
-    it did), that axis, the check's attributes and the texture spectrum.
+    Returns ``(cal, centre_attrs, spectrum)``: `cal` with the axis the flow refined (if it did),
+    the check's attributes and the texture spectrum.
     """
     grain_px = exp.grain_diameter_mm / cal.mm_per_px
     # the texture's spectrum on the first two calibration frames (the first, and one a quarter
@@ -184,7 +184,7 @@ def _checks(
                 f"({chk.offset_px[0]:.2f}, {chk.offset_px[1]:.2f}) px; not applied",
                 stacklevel=3,
             )
-    return cal, center, centre_attrs, spectrum
+    return cal, centre_attrs, spectrum
 
 
 def run_piv(
@@ -273,18 +273,10 @@ def run_piv(
     if exp.center_px is not None and exp.mm_per_px is not None:
         # both given: the wall search only checks them (about 1 s at 1000 px), so it runs on
         # the other core while the frame order and the axis are checked with the given values
-        _check_given(
-            None,
-            (int(cal_frames.shape[-2]), int(cal_frames.shape[-1])),
-            exp.cell_radius_mm,
-            (float(exp.center_px[0]), float(exp.center_px[1])),
-            None,
-            center_tol_px=0,
-            scale_tol=0,
-        )
+        shape = (int(cal_frames.shape[-2]), int(cal_frames.shape[-1]))
+        cal = given_calibration(shape, exp.cell_radius_mm, exp.center_px, exp.mm_per_px)
         pool = ThreadPoolExecutor(1, thread_name_prefix="shearzone-wall-check")
         cal_later = pool.submit(calibrate, cal_frames, **cal_kw)
-        cal = Calibration((float(exp.center_px[0]), float(exp.center_px[1])), float(exp.mm_per_px))
     else:
         cal = calibrate(cal_frames, **cal_kw)
     try:
@@ -292,7 +284,7 @@ def run_piv(
         # not a warning about the axis it refuses and then the error
         with warnings.catch_warnings(record=True) as said:
             warnings.simplefilter("always")
-            cal, center, centre_attrs, spectrum = _checks(frames, exp, params, cal, cal_frames)
+            cal, centre_attrs, spectrum = _checks(frames, exp, params, cal, cal_frames)
         if pool is not None:
             checked = cal_later.result()  # its CalibrationError, if any, is raised here
             cal = dataclasses.replace(
@@ -335,7 +327,7 @@ def run_piv(
         frames,
         fps=exp.fps,
         omega_drive=exp.omega_drive,
-        center_px=center,
+        center_px=cal.center_px,
         mm_per_px=cal.mm_per_px,
         cell_radius_mm=exp.cell_radius_mm,
         grain_diameter_mm=exp.grain_diameter_mm,
