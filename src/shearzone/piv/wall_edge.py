@@ -78,31 +78,60 @@ class Wall:
     bias_px: float = float("nan")
 
 
-def _step_model(p: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """lo + (h + s (R - x)) Phi((R - x) / sigma); p = (R, sigma, h, s, lo)."""
-    r, sig, h, s, lo = p
-    u = (r - x) / sig
-    return lo + (h + s * np.clip(r - x, 0, None)) * 0.5 * special.erfc(-u / math.sqrt(2))
+def _step_terms(p: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The step ``lo + (h + s (R - x)+) Phi((R - x) / sigma)`` and its analytic Jacobian.
 
-
-def _step_jacobian(p: np.ndarray, x: np.ndarray) -> np.ndarray:
-    """d :func:`_step_model` / d p, shape (len(x), 5): analytic, so that a fit costs one model
-    and one Jacobian evaluation a step instead of six model evaluations (the wall search took
-    2.3 s of a 1 s PIV run with finite differences)."""
-    r, sig, h, s, _ = p
+    `p` holds (R, sigma, h, s, lo), shape (5,) or (n, 5) (one row per sector); the model has
+    shape (len(x),) or (n, len(x)), the Jacobian one more axis of 5. Analytic, so that a fit
+    costs one evaluation a step instead of six with finite differences (the wall search took
+    2.3 s of a 1 s PIV run with them).
+    """
+    r, sig, h, sl, lo = (p[..., i, None] for i in range(5))
     t = r - x
     u = t / sig
-    big_phi = 0.5 * special.erfc(-u / math.sqrt(2))
-    small_phi = np.exp(-0.5 * u * u) / math.sqrt(2 * math.pi)
+    big = 0.5 * special.erfc(-u / math.sqrt(2))
+    small = np.exp(-0.5 * u * u) / math.sqrt(2 * math.pi)
     c = np.clip(t, 0, None)
-    amp = h + s * c
-    jac = np.empty((len(x), 5))
-    jac[:, 0] = s * (t > 0) * big_phi + amp * small_phi / sig
-    jac[:, 1] = -amp * small_phi * u / sig
-    jac[:, 2] = big_phi
-    jac[:, 3] = c * big_phi
-    jac[:, 4] = 1.0
-    return jac
+    amp = h + sl * c
+    jac = np.stack(
+        [
+            sl * (t > 0) * big + amp * small / sig,
+            -amp * small * u / sig,
+            big,
+            c * big,
+            np.ones_like(big),
+        ],
+        axis=-1,
+    )
+    return lo + amp * big, jac
+
+
+def _step_model(p: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """The step of :func:`_step_terms` alone; p = (R, sigma, h, s, lo)."""
+    return _step_terms(np.asarray(p, dtype=float), x)[0]
+
+
+def _step_start(
+    x: np.ndarray, y: np.ndarray, r0: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Start (shape (n, 5)) and bounds (shape (5,) each) of the step fit of every row of `y`."""
+    n = y.shape[0]
+    inside = x < r0 - 2
+    outside = x > r0 + 2
+    h0 = y[:, inside].mean(axis=1) if inside.any() else y.max(axis=1)
+    lo0 = np.median(y[:, outside], axis=1) if outside.any() else np.zeros(n)
+    lb = np.array([x.min() + 1, 0.15, 0.0, -np.inf, -np.inf])
+    ub = np.array([x.max() - 1, 4.0, np.inf, np.inf, np.inf])
+    p0 = np.column_stack(
+        [
+            np.full(n, min(max(r0, lb[0] + 1e-3), ub[0] - 1e-3)),
+            np.full(n, 0.7),
+            np.maximum(h0 - lo0, 1e-6),
+            np.zeros(n),
+            lo0,
+        ]
+    )
+    return p0, lb, ub
 
 
 def _fit_step(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[float, float, float]:
@@ -111,17 +140,11 @@ def _fit_step(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[float, float, fl
     The reference fit (scipy's bounded least squares, one sector at a time); the search itself
     uses :func:`_fit_steps`, which ``tests/test_piv_wall_step.py`` checks against it.
     """
-    inside = x < r0 - 2
-    h0 = float(np.mean(y[inside])) if inside.any() else float(np.max(y))
-    lo0 = float(np.median(y[x > r0 + 2])) if (x > r0 + 2).any() else 0.0
-    p0 = [r0, 0.7, max(h0 - lo0, 1e-6), 0.0, lo0]
-    lb = [x.min() + 1, 0.15, 0.0, -np.inf, -np.inf]
-    ub = [x.max() - 1, 4.0, np.inf, np.inf, np.inf]
-    p0[0] = min(max(p0[0], lb[0] + 1e-3), ub[0] - 1e-3)
+    p0, lb, ub = _step_start(x, y[None, :], r0)
     sol = scipy.optimize.least_squares(
-        lambda p: _step_model(p, x) - y,
-        p0,
-        jac=lambda p: _step_jacobian(p, x),
+        lambda p: _step_terms(p, x)[0] - y,
+        p0[0],
+        jac=lambda p: _step_terms(p, x)[1],
         bounds=(lb, ub),
         x_scale="jac",
     )
@@ -137,43 +160,8 @@ def _fit_steps(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[np.ndarray, np.
     instead of about a second of its per-fit Python overhead for 72 sectors x 4 passes.
     """
     n = y.shape[0]
-    inside = x < r0 - 2
-    outside = x > r0 + 2
-    h0 = y[:, inside].mean(axis=1) if inside.any() else y.max(axis=1)
-    lo0 = np.median(y[:, outside], axis=1) if outside.any() else np.zeros(n)
-    lb = np.array([x.min() + 1, 0.15, 0.0, -np.inf, -np.inf])
-    ub = np.array([x.max() - 1, 4.0, np.inf, np.inf, np.inf])
-    p = np.column_stack(
-        [
-            np.full(n, min(max(r0, lb[0] + 1e-3), ub[0] - 1e-3)),
-            np.full(n, 0.7),
-            np.maximum(h0 - lo0, 1e-6),
-            np.zeros(n),
-            lo0,
-        ]
-    )
-
-    def model_jac(q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        r, sig, h, sl, lo = (q[:, i : i + 1] for i in range(5))
-        t = r - x[None, :]
-        u = t / sig
-        big = 0.5 * special.erfc(-u / math.sqrt(2))
-        small = np.exp(-0.5 * u * u) / math.sqrt(2 * math.pi)
-        c = np.clip(t, 0, None)
-        amp = h + sl * c
-        jac = np.stack(
-            [
-                sl * (t > 0) * big + amp * small / sig,
-                -amp * small * u / sig,
-                big,
-                c * big,
-                np.ones_like(big),
-            ],
-            axis=-1,
-        )
-        return lo + amp * big, jac
-
-    f, jac = model_jac(p)
+    p, lb, ub = _step_start(x, y, r0)
+    f, jac = _step_terms(p, x)
     res = f - y
     cost = np.sum(res * res, axis=1)
     lam = np.full(n, 1e-3)
@@ -186,7 +174,7 @@ def _fit_steps(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[np.ndarray, np.
         d = np.maximum(np.einsum("nii->ni", a), 1e-300)
         step = -np.linalg.solve(a + lam[:, None, None] * d[:, :, None] * np.eye(5), g[..., None])
         trial = np.clip(p + step[..., 0], lb, ub)
-        f_t, jac_t = model_jac(trial)
+        f_t, jac_t = _step_terms(trial, x)
         res_t = f_t - y
         cost_t = np.sum(res_t * res_t, axis=1)
         better = (cost_t < cost) & ~done
