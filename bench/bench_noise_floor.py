@@ -93,16 +93,9 @@ def oracle_bound(
     look : Look
         Its read and shot noise set the pixel variance (fractions of full scale).
     """
-    full = 2.0**bit_depth - 1
-    img = clean.astype(np.float64) / full
-    gy, gx = spectral_gradient(img)
-    h, w = img.shape
-    yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
-    dx, dy = xx - center_px[0], yy - center_px[1]
-    r_g = dx * gy - dy * gx  # r times the tangential gradient (per rad of rotation)
-    var = look.read_noise**2 + look.shot_noise * np.clip(img, 0, None) + 1.0 / (12 * full**2)
+    _, r_g, var, r_px = _texture_rotation(clean, look, center_px, bit_depth)
     info_px = r_g**2 / var
-    r_mm = np.hypot(dx, dy) * mm_per_px
+    r_mm = r_px * mm_per_px
     t = np.arange(n_frames, dtype=np.float64)
     st = float(np.sum((t - t.mean()) ** 2))  # frames^2
     out = np.full(len(r_bounds), np.nan)
@@ -112,6 +105,23 @@ def oracle_bound(
             out[i] = fps / np.sqrt(info) / abs(omega_drive)  # rad/frame -> omega/Omega
     info0 = float(info_px[r_mm < OMEGA0_RADIUS_MM].sum()) * st
     return out, fps / np.sqrt(info0) / abs(omega_drive)
+
+
+def _texture_rotation(
+    clean: np.ndarray, look: Look, center_px: tuple[float, float], bit_depth: int
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """What both oracles know of the texture: the clean image (fraction of full scale), r times
+    its tangential gradient (per rad of rotation), each pixel's noise variance (read, shot and
+    quantisation) and each pixel's radius (px)."""
+    full = 2.0**bit_depth - 1
+    img = clean.astype(np.float64) / full
+    gy, gx = spectral_gradient(img)
+    h, w = img.shape
+    yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
+    dx, dy = xx - center_px[0], yy - center_px[1]
+    r_g = dx * gy - dy * gx
+    var = look.read_noise**2 + look.shot_noise * np.clip(img, 0, None) + 1.0 / (12 * full**2)
+    return img, r_g, var, np.hypot(dx, dy)
 
 
 def spectral_gradient(img: np.ndarray, pad: int = 32) -> tuple[np.ndarray, np.ndarray]:
@@ -172,14 +182,7 @@ def oracle_estimate(
         omega/Omega per ring (1), sense of the image's angle (clockwise on screen).
     """
     full = 2.0**bit_depth - 1
-    img = clean.astype(np.float64) / full
-    gy, gx = spectral_gradient(img)
-    h, w = img.shape
-    yy, xx = np.mgrid[0:h, 0:w].astype(np.float64)
-    dx, dy = xx - center_px[0], yy - center_px[1]
-    r_g = dx * gy - dy * gx
-    var = look.read_noise**2 + look.shot_noise * np.clip(img, 0, None) + 1.0 / (12 * full**2)
-    r_px = np.hypot(dx, dy)
+    img, r_g, var, r_px = _texture_rotation(clean, look, center_px, bit_depth)
     n = frames.shape[0]
     t = np.arange(n, dtype=np.float64) - (n - 1) / 2.0
     out = np.full(len(r_bounds), np.nan)
