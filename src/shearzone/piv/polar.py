@@ -4,8 +4,8 @@ The rings tile the radius from the axis outwards. Each ring is sampled on ``n_ro
 (one every ``sample_spacing_px`` of radius) of ``n_theta`` angles (about one sample per
 ``sample_spacing_px`` along its outer edge, rounded up to an FFT-friendly length). All samples of
 all rings sit in one flat remap table, so a frame is unwrapped by a single ``cv2.remap`` call with
-precomputed maps and bilinear interpolation (``INTER_LINEAR``; OpenCV's bicubic kernel is biased
-for sub-pixel offsets, see the measurement in ``tests/test_piv_polar.py``).
+precomputed maps and bilinear interpolation (``INTER_LINEAR``; OpenCV's bicubic kernel is no
+more accurate and slower, see the measurement in ``tests/test_piv_polar.py``).
 
 Each ring's rows are transformed as a block of a multiple of :data:`FFT_LANES` rows: pocketfft
 (``scipy.fft``) transforms that many rows at once in SIMD registers, and a ring of 3 rows falls
@@ -56,7 +56,8 @@ FFT_LANES = 4
 #: Sampling kernels. Measured on exact rotations of a blob texture (``tests/test_piv_polar.py``,
 #: shift 0.25 px, band down to 5 px wavelength): relative shift error RMS 6e-4 bilinear (mean
 #: 1e-4), 2.5e-4 Lanczos-4 (about 10x slower), 7.6e-4 bicubic with a bias of -4e-4 towards zero
-#: (-1.7e-3 with the band down to 3 px).
+#: (-1.7e-3 with the band down to 3 px); with the 5-smooth ring lengths used since 2026-12-18,
+#: 5.9e-4 bilinear and 5.6e-4 bicubic (band to 3 px): bicubic is not better.
 INTERPOLATION = {
     "linear": cv2.INTER_LINEAR,
     "lanczos4": cv2.INTER_LANCZOS4,
