@@ -180,3 +180,19 @@ def test_video_file(tmp_path: Path) -> None:
     assert len(frames) == 3
     vals = [float(f.mean()) for f in frames.iter_frames()]
     np.testing.assert_allclose(vals, [0, 80, 160], atol=6)
+
+
+@pytest.mark.parametrize("prefetch", [0, 4])
+def test_counts_are_the_decoded_integers(
+    tmp_path: Path, rng: np.random.Generator, prefetch: int
+) -> None:
+    # counts=True hands the frames over in the type they were decoded in (to save the float32
+    # copy), with the same values; frame 0 stays the float32 copy every start-up step shares
+    imgs = [rng.integers(0, 65535, (8, 8), dtype=np.uint16) for _ in range(3)]
+    for i, img in enumerate(imgs):
+        assert cv2.imwrite(str(tmp_path / f"f{i}.tif"), img)
+    frames = FrameSequence(tmp_path)
+    got = list(frames.iter_frames(counts=True, prefetch=prefetch))
+    assert got[0].dtype == np.float32 and all(g.dtype == np.uint16 for g in got[1:])
+    for g, img in zip(got, imgs, strict=True):
+        np.testing.assert_array_equal(g.astype(np.float32), img.astype(np.float32))

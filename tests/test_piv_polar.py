@@ -313,3 +313,21 @@ def test_block_refinement_and_lobe_kernel_match_the_plain_path(rng: np.random.Ge
         best, n_rest = _outside_lobe_max(f, j)
         assert n_rest == (~lobe).sum()
         assert best == (f[~lobe].max() if n_rest else -np.inf)
+
+
+@pytest.mark.parametrize("sigma", [0.0, 0.9])
+def test_ring_spectra_of_counts_equal_those_of_float(sigma, rng: np.random.Generator) -> None:
+    # the prefilter reads 8-bit counts directly (two float32 passes) instead of a float32 copy
+    # blurred by cv2.GaussianBlur: the same kernel, so the spectra agree to float32 rounding
+    # (1e-6 relative per sample, summed over a ring of ~150 samples: 1e-5 of the largest mode)
+    g = polar_grid((30.0, 30.0), 1.0, np.arange(0, 25.0, 4.0), (61, 61), prefilter_sigma_px=sigma)
+    img = rng.integers(0, 255, (61, 61), dtype=np.uint8)
+    want = ring_spectra(img.astype(np.float32), g)
+    got = ring_spectra(img, g)
+    scale = np.abs(want).max()
+    np.testing.assert_allclose(got, want, rtol=0, atol=1e-5 * scale)
+    if sigma > 0:  # and the float32 path is OpenCV's own Gaussian blur
+        k = 2 * int(np.ceil(3 * sigma)) + 1
+        blurred = cv2.GaussianBlur(img.astype(np.float32), (k, k), sigma)
+        g0 = polar_grid((30.0, 30.0), 1.0, np.arange(0, 25.0, 4.0), (61, 61))
+        np.testing.assert_allclose(want, ring_spectra(blurred, g0), rtol=0, atol=1e-5 * scale)

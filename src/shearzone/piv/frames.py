@@ -96,10 +96,11 @@ def video_fps(path: str | os.PathLike[str]) -> float | None:
     return fps if np.isfinite(fps) and 0 < fps < 1e6 else None
 
 
-def to_gray(image: np.ndarray) -> np.ndarray:
-    """A grey float32 copy of `image` (8- or 16-bit, grey, BGR or BGRA), in the image's counts.
+def grey_counts(image: np.ndarray) -> np.ndarray:
+    """`image` (8- or 16-bit, grey, BGR or BGRA) as one grey channel in its own type and counts.
 
-    Colour is combined with the ITU-R 601 luma weights (OpenCV's ``COLOR_BGR2GRAY``).
+    Colour is combined with the ITU-R 601 luma weights (OpenCV's ``COLOR_BGR2GRAY``, rounded to
+    the image's integers). A grey image is returned as it is, not copied.
     """
     if image.ndim == 3:
         if image.shape[2] == 1:
@@ -112,7 +113,15 @@ def to_gray(image: np.ndarray) -> np.ndarray:
             raise FrameError(f"unsupported number of channels: {image.shape[2]}")
     elif image.ndim != 2:
         raise FrameError(f"unsupported image of shape {image.shape}")
-    return image.astype(np.float32, copy=False)
+    return image
+
+
+def to_gray(image: np.ndarray) -> np.ndarray:
+    """A grey float32 copy of `image` (8- or 16-bit, grey, BGR or BGRA), in the image's counts.
+
+    Colour is combined with the ITU-R 601 luma weights (OpenCV's ``COLOR_BGR2GRAY``).
+    """
+    return grey_counts(image).astype(np.float32, copy=False)
 
 
 class FrameSequence:
@@ -211,13 +220,13 @@ class FrameSequence:
             raise FrameError(f"{path}: cannot read or decode this frame (corrupt or unsupported)")
         return img
 
-    def _checked(self, i: int, img: np.ndarray) -> np.ndarray:
+    def _checked(self, i: int, img: np.ndarray, counts: bool = False) -> np.ndarray:
         if img.shape[:2] != getattr(self, "shape", img.shape[:2]):
             raise FrameError(
                 f"{self.names[i]}: frame is {img.shape[1]} x {img.shape[0]} px but the first is "
                 f"{self.shape[1]} x {self.shape[0]} px (frames of mixed sizes)"
             )
-        return to_gray(img)
+        return grey_counts(img) if counts else to_gray(img)
 
     def __getitem__(self, i: int) -> np.ndarray:
         """The grey float32 frame `i` of the selection."""
@@ -228,7 +237,7 @@ class FrameSequence:
             return self._first
         return self._checked(i, self._read_raw(i))
 
-    def _iter_video(self) -> Iterator[np.ndarray]:
+    def _iter_video(self, counts: bool = False) -> Iterator[np.ndarray]:
         cap = cv2.VideoCapture(str(self.source))
         try:
             cap.set(cv2.CAP_PROP_POS_FRAMES, self._indices[0])
@@ -244,20 +253,27 @@ class FrameSequence:
                 pos += 1
                 if not ok or img is None:
                     raise FrameError(f"{self.names[i]}: cannot decode this video frame")
-                yield self._checked(i, img)
+                yield self._checked(i, img, counts)
         finally:
             cap.release()
 
-    def _iter_plain(self) -> Iterator[np.ndarray]:
+    def _iter_plain(self, counts: bool = False) -> Iterator[np.ndarray]:
         """The frames in order, decoded one after the other in the caller's thread."""
         if self._video:
-            yield from self._iter_video()
+            yield from self._iter_video(counts)
         else:
             for i in range(len(self)):
-                yield self[i]
+                yield self._get(i, counts)
 
-    def _load(self, i: int, transform: Callable[[np.ndarray], Any] | None) -> Any:
-        frame = self[i]
+    def _get(self, i: int, counts: bool) -> np.ndarray:
+        if counts and i != 0:  # frame 0 is kept as float32 (its counts, exactly)
+            return self._checked(i, self._read_raw(i), counts=True)
+        return self[i]
+
+    def _load(
+        self, i: int, transform: Callable[[np.ndarray], Any] | None, counts: bool = False
+    ) -> Any:
+        frame = self._get(i, counts)
         return frame if transform is None else transform(frame)
 
     def iter_frames(
@@ -266,6 +282,7 @@ class FrameSequence:
         prefetch: int = 4,
         workers: int | None = None,
         transform: Callable[[np.ndarray], Any] | None = None,
+        counts: bool = False,
     ) -> Iterator[Any]:
         """Yield the grey float32 frames in order, decoding ahead in background threads.
 
@@ -288,13 +305,17 @@ class FrameSequence:
             Applied to each grey frame in the thread that decoded it, and its result yielded
             instead of the frame (work that releases the GIL then runs on every core too; it
             must be thread-safe). Its errors surface like a decoding error of that frame.
+        counts : bool
+            Grey frames in the type they were decoded in (8- or 16-bit counts; frame 0 as
+            float32) instead of float32: for a consumer that converts them anyway, such as the
+            prefilter of :func:`~shearzone.piv.polar.ring_spectra`, the copy is saved.
         """
         if prefetch <= 0:
-            for frame in self._iter_plain():
+            for frame in self._iter_plain(counts):
                 yield frame if transform is None else transform(frame)
             return
         if self._video:
-            yield from self._iter_video_threaded(prefetch, transform)
+            yield from self._iter_video_threaded(prefetch, transform, counts)
             return
         n_workers = default_workers() if workers is None else int(workers)
         if n_workers < 1:
@@ -306,12 +327,12 @@ class FrameSequence:
         try:
             ahead = 0
             for _ in range(min(n, window)):
-                pending.append(pool.submit(self._load, ahead, transform))
+                pending.append(pool.submit(self._load, ahead, transform, counts))
                 ahead += 1
             while pending:
                 frame = pending.popleft().result()  # frame k's error surfaces here, in order
                 if ahead < n:
-                    pending.append(pool.submit(self._load, ahead, transform))
+                    pending.append(pool.submit(self._load, ahead, transform, counts))
                     ahead += 1
                 yield frame
         finally:
@@ -320,7 +341,10 @@ class FrameSequence:
             pool.shutdown(wait=True, cancel_futures=True)
 
     def _iter_video_threaded(
-        self, prefetch: int, transform: Callable[[np.ndarray], Any] | None = None
+        self,
+        prefetch: int,
+        transform: Callable[[np.ndarray], Any] | None = None,
+        counts: bool = False,
     ) -> Iterator[Any]:
         q: queue.Queue[object] = queue.Queue(maxsize=prefetch)
         stop = threading.Event()
@@ -328,7 +352,7 @@ class FrameSequence:
 
         def work() -> None:
             try:
-                for frame in self._iter_video():
+                for frame in self._iter_video(counts):
                     if transform is not None:
                         frame = transform(frame)
                     while not stop.is_set():

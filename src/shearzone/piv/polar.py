@@ -297,16 +297,31 @@ def rfft_rows(x: np.ndarray) -> np.ndarray:
     return _r2c(x, (1,), True, 0, None, 1)
 
 
+@functools.lru_cache(maxsize=8)
+def _gaussian_kernel(sigma_px: float) -> np.ndarray:
+    """The prefilter's 1-D Gaussian (float32, unit sum) to +-3 sigma.
+
+    OpenCV's own choice for float images reaches +-4.4 sigma: 9 taps at 0.9 px instead of 7,
+    1.6 times the time, for 0.1 % of the kernel's weight.
+    """
+    k = 2 * math.ceil(3.0 * sigma_px) + 1
+    kernel = cv2.getGaussianKernel(k, sigma_px, cv2.CV_32F)
+    kernel.flags.writeable = False
+    return kernel
+
+
 def _sample(frame: np.ndarray, grid: RingGrid, interpolation: int | None, work: np.ndarray | None):
     """Prefilter `frame` and sample it on the whole table (one ``cv2.remap``); returns `work`."""
     if work is None:
         work = np.empty(grid.map_x.shape, dtype=np.float32)
-    src = np.ascontiguousarray(frame, dtype=np.float32)
     if grid.prefilter_sigma_px > 0:
-        # the kernel to +-3 sigma (OpenCV's default for float images reaches +-4.4 sigma: 9 taps
-        # at 0.9 px instead of 7, 1.6 times the time, for 0.1 % of the kernel's weight)
-        k = 2 * math.ceil(3.0 * grid.prefilter_sigma_px) + 1
-        src = cv2.GaussianBlur(src, (k, k), grid.prefilter_sigma_px)
+        # the Gaussian as two 1-D passes that read the frame in its own type and write float32:
+        # on an 8-bit frame 0.72 ms instead of 0.13 ms to convert and 0.90 ms to blur (1000 px),
+        # the same values as cv2.GaussianBlur of the float32 frame to 1e-6 of a count
+        kernel = _gaussian_kernel(grid.prefilter_sigma_px)
+        src = cv2.sepFilter2D(np.ascontiguousarray(frame), cv2.CV_32F, kernel, kernel)
+    else:
+        src = np.ascontiguousarray(frame, dtype=np.float32)
     cv2.remap(
         src,
         grid.map_x,
@@ -331,7 +346,8 @@ def unwrap_polar(
     Parameters
     ----------
     frame : ndarray, shape (rows, columns)
-        A grey frame (float32 preferred).
+        A grey frame: float32, or the camera's 8- or 16-bit counts (the prefilter reads those
+        directly, which is faster than converting them first).
     grid : RingGrid
     interpolation : int, optional
         OpenCV interpolation flag; default the grid's (bilinear unless chosen otherwise).
@@ -368,7 +384,7 @@ def ring_spectra(
     Parameters
     ----------
     frame : ndarray or list of ndarray
-        Grey frame, or its strips from :func:`unwrap_polar`.
+        Grey frame (float32, or 8- or 16-bit counts), or its strips from :func:`unwrap_polar`.
     grid : RingGrid
     out : ndarray of complex64, shape (grid.n_spec,), optional
         Where to write the result.

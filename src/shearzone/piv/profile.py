@@ -135,7 +135,8 @@ def measure_profile(
     if threaded:
         # the reading threads decode, unwrap and transform (all of it releases the GIL but the
         # per-ring FFT calls), so that work spreads over every core; this thread accumulates
-        it = frames.iter_frames(transform=FrameSpectra(grid))
+        # as decoded (8-bit counts, say): the prefilter reads them directly
+        it = frames.iter_frames(transform=FrameSpectra(grid), counts=True)
     else:
         it = iter(frames)
     with single_threaded(), Progress(n_frames, "piv", enabled=progress) as bar:
