@@ -196,3 +196,28 @@ def test_counts_are_the_decoded_integers(
     assert got[0].dtype == np.float32 and all(g.dtype == np.uint16 for g in got[1:])
     for g, img in zip(got, imgs, strict=True):
         np.testing.assert_array_equal(g.astype(np.float32), img.astype(np.float32))
+
+
+def test_kept_frames_are_decoded_once(tmp_path: Path, rng: np.random.Generator) -> None:
+    # run_piv's checks read some frames before the measurement reads them all: with
+    # keep_decoded each is decoded once, the pass takes the kept copy and lets it go
+    imgs = [rng.integers(0, 255, (6, 6), dtype=np.uint8) for _ in range(6)]
+    for i, img in enumerate(imgs):
+        assert cv2.imwrite(str(tmp_path / f"f{i}.png"), img)
+    frames = FrameSequence(tmp_path)
+    decoded: list[int] = []
+    raw = frames._read_raw
+    frames._read_raw = lambda i: (decoded.append(i), raw(i))[1]  # type: ignore[method-assign]
+    frames.keep_decoded(2 * imgs[0].nbytes)  # room for two frames
+    got = frames.read_frames([3, 1, 3, 4, 0], workers=1)  # in order: 3 and 1 are kept
+    for g, i in zip(got, [3, 1, 3, 4, 0], strict=True):
+        np.testing.assert_array_equal(g, imgs[i].astype(np.float32))
+    assert sorted(decoded) == [1, 3, 4]  # each once; frame 0 was read by the constructor
+    np.testing.assert_array_equal(frames[1], imgs[1])  # kept: not decoded again
+    assert sorted(decoded) == [1, 3, 4]
+    out = list(frames.iter_frames(prefetch=2, workers=2))
+    for g, img in zip(out, imgs, strict=True):
+        np.testing.assert_array_equal(g, img.astype(np.float32))
+    assert sorted(decoded) == [1, 2, 3, 4, 4, 5]  # two were kept, the third (4) was not
+    frames[1]
+    assert decoded.count(1) == 2  # the pass let the kept copy go

@@ -33,6 +33,7 @@ import scipy.fft
 
 from ._params import PivParams
 from .accumulate import accumulate_rings, single_threaded
+from .frames import frames_at
 from .polar import polar_grid, ring_edges, unwrap_polar
 from .rings import measure_rings
 
@@ -69,7 +70,7 @@ class CenterCheck:
 
 def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, ring_mm):
     n = min(len(frames), n_check)
-    sub = [frames[i] for i in range(n)]
+    sub = frames_at(frames, range(n))
     r_max = 0.8 * cell_radius_mm
     edges = ring_edges(r_max, ring_mm)
     edges = edges[edges >= 2.0]

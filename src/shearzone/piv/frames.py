@@ -13,7 +13,7 @@ import queue
 import re
 import threading
 from collections import deque
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -195,6 +195,10 @@ class FrameSequence:
         if self._first is first:
             self._first = first.copy()
         self._first.flags.writeable = False
+        # frames kept once decoded (keep_decoded): their grey counts, read-only
+        self._kept: dict[int, np.ndarray] = {}
+        self._keep_bytes = 0
+        self._keep_lock = threading.Lock()
 
     def __len__(self) -> int:
         return len(self._indices)
@@ -228,6 +232,42 @@ class FrameSequence:
             )
         return grey_counts(img) if counts else to_gray(img)
 
+    def keep_decoded(self, max_bytes: int) -> None:
+        """Keep the frames read from now on by indexing or :meth:`read_frames`, decoded.
+
+        A start-up that looks at some frames before the measurement reads them all (the checks
+        of :func:`~shearzone.piv.run_piv` read about 50) then decodes each of them once: the
+        measurement's :meth:`iter_frames` takes a kept frame instead of decoding it again, and
+        lets it go. Frames are kept as their grey counts (8-bit: 1 MB a 1000 x 1000 px frame).
+
+        Parameters
+        ----------
+        max_bytes : int
+            Most bytes of frames kept at once; 0 keeps no more (those kept stay until the
+            measurement takes them).
+        """
+        with self._keep_lock:
+            self._keep_bytes = max(0, int(max_bytes)) - sum(a.nbytes for a in self._kept.values())
+
+    def _counts(self, i: int, keep: bool) -> np.ndarray:
+        """Frame `i`'s grey counts: the kept copy (given up when not `keep`), or decoded."""
+        with self._keep_lock:
+            kept = self._kept.get(i) if keep else self._kept.pop(i, None)
+            if kept is not None and not keep:
+                self._keep_bytes += kept.nbytes
+        if kept is not None:
+            return kept
+        img = self._checked(i, self._read_raw(i), counts=True)
+        if keep:
+            with self._keep_lock:
+                if i not in self._kept and img.nbytes <= self._keep_bytes:
+                    if img.base is not None or not img.flags.owndata:
+                        img = img.copy()  # not a view into a larger decoded buffer
+                    img.flags.writeable = False
+                    self._kept[i] = img
+                    self._keep_bytes -= img.nbytes
+        return img
+
     def __getitem__(self, i: int) -> np.ndarray:
         """The grey float32 frame `i` of the selection."""
         if not -len(self) <= i < len(self):
@@ -235,7 +275,38 @@ class FrameSequence:
         i %= len(self)
         if i == 0:
             return self._first
-        return self._checked(i, self._read_raw(i))
+        return np.array(self._counts(i, keep=True), dtype=np.float32)
+
+    def read_frames(
+        self, indices: Iterable[int], *, workers: int | None = None
+    ) -> list[np.ndarray]:
+        """The grey float32 frames `indices` of the selection, decoded in parallel threads.
+
+        Parameters
+        ----------
+        indices : iterable of int
+            Frames of the selection (repeats allowed).
+        workers : int, optional
+            Decoding threads (default: the usable cores, at most 4).
+
+        Returns
+        -------
+        list of ndarray
+            One grey float32 frame per index, in the order given.
+        """
+        idx = [range(len(self))[int(i)] for i in indices]  # IndexError as for a list
+
+        def counts(i: int) -> np.ndarray:
+            return self._counts(i, keep=True)
+
+        todo = [i for i in dict.fromkeys(idx) if i != 0]
+        n_workers = default_workers() if workers is None else int(workers)
+        if len(todo) > 1 and n_workers > 1:
+            with ThreadPoolExecutor(n_workers, thread_name_prefix="shearzone-frame-reader") as ex:
+                got = dict(zip(todo, ex.map(counts, todo), strict=True))
+        else:
+            got = {i: counts(i) for i in todo}
+        return [self._first if i == 0 else np.array(got[i], dtype=np.float32) for i in idx]
 
     def _iter_video(self, counts: bool = False) -> Iterator[np.ndarray]:
         cap = cv2.VideoCapture(str(self.source))
@@ -253,6 +324,9 @@ class FrameSequence:
                 pos += 1
                 if not ok or img is None:
                     raise FrameError(f"{self.names[i]}: cannot decode this video frame")
+                with self._keep_lock:  # decoded here in order: a kept copy is let go
+                    kept = self._kept.pop(i, None)
+                    self._keep_bytes += 0 if kept is None else kept.nbytes
                 yield self._checked(i, img, counts)
         finally:
             cap.release()
@@ -266,9 +340,11 @@ class FrameSequence:
                 yield self._get(i, counts)
 
     def _get(self, i: int, counts: bool) -> np.ndarray:
-        if counts and i != 0:  # frame 0 is kept as float32 (its counts, exactly)
-            return self._checked(i, self._read_raw(i), counts=True)
-        return self[i]
+        """Frame `i` for the measurement's pass: a kept frame is taken (and let go)."""
+        if i == 0:  # frame 0 is kept as float32 (its counts, exactly)
+            return self._first
+        img = self._counts(i, keep=False)
+        return img if counts else np.array(img, dtype=np.float32)
 
     def _load(
         self, i: int, transform: Callable[[np.ndarray], Any] | None, counts: bool = False
@@ -380,6 +456,14 @@ class FrameSequence:
         finally:
             stop.set()
             thread.join(timeout=5)
+
+
+def frames_at(frames: Any, indices: Iterable[int]) -> list[np.ndarray]:
+    """Grey float32 frames `indices` of a :class:`FrameSequence` (decoded in parallel threads,
+    :meth:`FrameSequence.read_frames`) or of any indexable sequence of frames."""
+    if isinstance(frames, FrameSequence):
+        return frames.read_frames(indices)
+    return [np.asarray(frames[int(i)], dtype=np.float32) for i in indices]
 
 
 def default_workers() -> int:

@@ -22,6 +22,7 @@ from shearzone.errors import FrameError
 
 from ._params import PivParams
 from .correlation import correlation_peak, refine_peak
+from .frames import frames_at
 from .polar import polar_grid, ring_edges, ring_spectra
 from .texture import band_weights
 
@@ -113,7 +114,7 @@ def check_order(
         prefilter_sigma_px=prefilter_sigma_px,
     )
     need = sorted({t for pr in pairs for t in pr})
-    spec = {t: ring_spectra(np.asarray(frames[t], dtype=np.float32), grid) for t in need}
+    spec = {t: ring_spectra(f, grid) for t, f in zip(need, frames_at(frames, need), strict=True)}
     p = PivParams()
     n_rings = n_unsteady = 0
     r_px = grid.centers_mm / mm_per_px

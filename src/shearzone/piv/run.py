@@ -19,7 +19,7 @@ from shearzone.experiment import Experiment, merge_overrides, read_experiment
 from ._params import PivParams
 from .calibration import Calibration, calibrate, given_calibration
 from .centre import check_center
-from .frames import FrameSequence, video_fps
+from .frames import FrameSequence, frames_at, video_fps
 from .order import check_order
 from .profile import measure_profile
 from .spectrum import texture_spectrum_or_none
@@ -30,6 +30,10 @@ __all__ = ["run_piv"]
 #: scatter gives omega_err (:func:`shearzone.piv.accumulate.block_plan` finds no plan for fewer).
 MIN_FRAMES = 3
 
+#: Most bytes of decoded frames kept from the start-up checks for the measurement (the checks
+#: read about 50 frames: 50 MB at 1000 x 1000 px, 8 bits).
+KEEP_DECODED_BYTES = 512 * 2**20
+
 _EXP_FIELDS = {f.name for f in dataclasses.fields(Experiment)}
 _PIV_FIELDS = {f.name for f in dataclasses.fields(PivParams)}
 
@@ -38,7 +42,7 @@ def _calibration_frames(frames: FrameSequence, n: int = 5) -> np.ndarray:
     """A few frames spread over the video, stacked (the wall search measures the grain
     texture on each, so that moving grains keep it, and traces the wall on their mean)."""
     idx = np.unique(np.linspace(0, len(frames) - 1, min(n, len(frames))).round().astype(int))
-    return np.stack([np.asarray(frames[int(i)], dtype=np.float32) for i in idx])
+    return np.stack(frames_at(frames, idx))
 
 
 #: Bias of the wall's traced edge (px) when the method that found it does not say
@@ -249,6 +253,8 @@ def run_piv(
     exp = merge_overrides(exp, **{k: v for k, v in overrides.items() if k in _EXP_FIELDS})
     params = PivParams().replace(**{k: v for k, v in overrides.items() if k in _PIV_FIELDS})
     frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
+    # the checks below read about 50 frames that the measurement reads again: decoded once
+    frames.keep_decoded(KEEP_DECODED_BYTES)
     exp = _fps_from_video(exp, src)
     missing = [
         f"{name} (--{name.replace('_', '-')})"
