@@ -136,6 +136,14 @@ class PivParams:
         gives 0.070 (the scatter falls as r^-1.4 and grows as d^1.5, as this law says; ring
         widths 0.5-2 mm at d = 6 mm give the same scatter). With it 0-1 % of the valid rings
         are beyond 3 sigma there (7-21 % with `texture_error` alone).
+    grain_average : bool
+        Average omega(r) over the rings one grain spans (:mod:`shearzone.piv.grain_average`):
+        chord weights of a disc of the diameter the measured texture scale implies, the
+        kernel's own slope and curvature bias removed. For grains more than two rings wide it
+        cancels most of the sawtooth error of their chords (500 px footage, 14-20 px grains,
+        both renderers, development seeds 91-92: RMS 0.61-1.8e-2 -> 0.33-0.94e-2); the
+        resolution of omega(r) is then a grain, and rings closer than a grain have correlated
+        errors. The kernel is the identity when the grains are at most two rings wide.
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -172,6 +180,7 @@ class PivParams:
     texture_error: float = 3.5e-3
     texture_error_grain_px: float = 9.0
     texture_chord_error: float = 0.07
+    grain_average: bool = True
     omega0_radius_mm: float = OMEGA0_RADIUS_MM
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -250,6 +259,7 @@ class PivParams:
             isinstance(self.texture_chord_error, int | float) and self.texture_chord_error >= 0,
             "texture_chord_error must be >= 0",
         )
+        _check(isinstance(self.grain_average, bool), "grain_average must be True or False")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

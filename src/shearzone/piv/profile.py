@@ -9,7 +9,8 @@ cross-correlation function is determined in terms of r for temporally separated 
 3. rings: lag and peak per ring (:func:`~shearzone.piv.rings.measure_rings`) and the rotation
    sense on screen;
 4. uncertainty: the error terms the block scatter cannot see
-   (:func:`~shearzone.piv.uncertainty.ring_errors`);
+   (:func:`~shearzone.piv.uncertainty.ring_errors`), and, for grains more than two rings
+   wide, omega averaged over a grain (:func:`~shearzone.piv.grain_average.grain_average`);
 5. omega0: the central disk as one rigid body, corrected to its area mean
    (:func:`~shearzone.piv.omega0.measure_omega0`);
 6. the piv.nc dataset (:func:`~shearzone.piv.dataset.piv_dataset`).
@@ -30,6 +31,7 @@ from shearzone.errors import FrameError, MeasurementError
 from ._params import PivParams
 from .accumulate import FrameSpectra, accumulate_rings, single_threaded
 from .dataset import piv_dataset
+from .grain_average import grain_average
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
 from .rings import RingProfile, measure_rings, rotation_sense
@@ -93,7 +95,9 @@ def measure_profile(
         (the grain size that its texture scale corresponds to); it is recorded in the
         attributes ``texture_scale_px`` and ``texture_high_frequency_fraction`` (absent when
         the frame holds no square about the axis to measure it on), and the prefilter used in
-        ``prefilter_sigma_used_px``.
+        ``prefilter_sigma_used_px``. The grain diameter it implies is the width of the radial
+        average over a grain (``params.grain_average``), recorded in ``grain_average_mm``
+        (0: no average, grains at most two rings wide).
 
     Returns
     -------
@@ -145,11 +149,7 @@ def measure_profile(
     _report(rings)
     sense = rotation_sense(rings.omega_img, rings.omega_err, rings.valid)
     omega = sense * rings.omega_img
-    errors = ring_errors(
-        edges,
-        omega,
-        rings.omega_err,
-        rings.valid,
+    err_kw = dict(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
         mm_per_px=mm_per_px,
@@ -159,13 +159,25 @@ def measure_profile(
         texture_grain_mm=grain_px * mm_per_px,
         blur_mm=sigma * mm_per_px,
     )
+    errors = ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw)
+    # omega0's non-rigid correction fits the rings as independent: it gets them unaveraged
+    omega_rings, errors_rings = omega, errors
+    kernel_mm = 0.0
+    if p.grain_average:
+        ga = grain_average(
+            edges, omega, rings.omega_err, rings.valid, grain_diameter_mm=grain_px * mm_per_px
+        )
+        if ga.kernel_mm > 0:
+            omega, kernel_mm = ga.omega, ga.kernel_mm
+            errors = ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw)
+    attrs["grain_average_mm"] = float(kernel_mm)
     om0 = measure_omega0(
         acc,
         rings.texture,
         dt_s=dt,
         sense=sense,
-        omega=omega,
-        omega_err=errors.total,
+        omega=omega_rings,
+        omega_err=errors_rings.total,
         valid=rings.valid,
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
