@@ -140,8 +140,9 @@ class PivParams:
         Average omega(r) over the rings one grain spans (:mod:`shearzone.piv.grain_average`):
         chord weights of a disc of the diameter the measured texture scale implies, the
         kernel's own slope and curvature bias removed. For grains more than two rings wide it
-        cancels most of the sawtooth error of their chords (500 px footage, 14-20 px grains,
-        both renderers, development seeds 91-92: RMS 0.61-1.8e-2 -> 0.33-0.94e-2); the
+        cancels much of the sawtooth error of their chords (500 px footage, 14-20 px grains,
+        both renderers, seeds 401-402: RMS 0.59-1.69e-2 -> 0.32-1.19e-2; 1000 px: 1.7-4.3e-3
+        -> 0.9-1.6e-3; ``bench/measured/2026-12-18/chord_criteria.md``); the
         resolution of omega(r) is then a grain, and rings closer than a grain have correlated
         errors. The kernel is the identity when the grains are at most two rings wide.
     omega0_radius_mm : float
