@@ -176,6 +176,14 @@ PIV = FileContract(
             "nonneg",
             False,
         ),
+        Attribute(
+            "grain_average_mm",
+            "mm",
+            "width of the grain average of omega (0: none; rings closer than it have "
+            "correlated errors)",
+            "nonneg",
+            False,
+        ),
     ),
 )
 
