@@ -85,8 +85,9 @@ def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, rin
         pair_step_fraction=1 / 64,
         max_lag_disagreement=1e6,
     )
+    strips = [unwrap_polar(f, grid) for f in sub]  # each frame sampled once, for both uses
     with single_threaded():
-        acc = accumulate_rings(iter(sub), grid, n, params=p)
+        acc = accumulate_rings(iter(strips), grid, n, params=p)
     res = measure_rings(acc, dt_s=1.0, params=p)
     r_px = grid.centers_mm / mm_per_px
     # one lag for all: the longest one that most valid rings chose
@@ -97,8 +98,6 @@ def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, rin
     phi = res.omega_img * lag  # rad per `lag` frames
     dphi = np.gradient(phi, r_px)
     est, wts = [], []
-    strips = [unwrap_polar(f, grid) for f in sub]  # each frame once
-    strips_a, strips_b = strips[: n - lag], strips[lag:]
     for i in range(grid.n_rings):
         if not (res.valid[i] and grid.inside[i] and np.isfinite(phi[i])):
             continue
@@ -108,26 +107,21 @@ def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, rin
         nt = int(grid.n_theta[i])
         k = np.arange(nt // 2 + 1)
         theta = 2 * np.pi * np.arange(nt) / nt
-        cos, sin = np.cos(theta), np.sin(theta)
-        ata = np.zeros((3, 3))
-        atb = np.zeros(3)
-        for sa, sb in zip(strips_a, strips_b, strict=True):
-            a, b = sa[i].astype(float), sb[i].astype(float)
-            fa = scipy.fft.rfft(a, axis=1)
-            fb = scipy.fft.rfft(b, axis=1) * np.exp(1j * k * phi[i])
-            klo = max(1, int(np.ceil(2 * np.pi * grid.centers_mm[i] / 12.0)))
-            khi = int(2 * np.pi * r_px[i] / 5.0)
-            band = (k >= klo) & (k <= khi)
-            fa, fb = fa * band, fb * band
-            a2 = scipy.fft.irfft(fa, n=nt, axis=1)
-            b2 = scipy.fft.irfft(fb, n=nt, axis=1)
-            da = scipy.fft.irfft(1j * k * (fa + fb) / 2, n=nt, axis=1)  # d/dtheta
-            # b2(theta) = a2(theta - delta) ~ a2 - delta * da  ->  (a2 - b2) = delta * da
-            cols = [da, da * cos, da * sin]
-            for u in range(3):
-                atb[u] += np.sum(cols[u] * (a2 - b2))
-                for v in range(3):
-                    ata[u, v] += np.sum(cols[u] * cols[v])
+        klo = max(1, int(np.ceil(2 * np.pi * grid.centers_mm[i] / 12.0)))
+        khi = int(2 * np.pi * r_px[i] / 5.0)
+        band = (k >= klo) & (k <= khi)
+        # every frame's strip transformed once; pairs (t, t + lag) for all t at once
+        f = scipy.fft.rfft(np.stack([st[i] for st in strips]).astype(float), axis=-1) * band
+        fa = f[: n - lag]
+        fb = f[lag:] * np.exp(1j * k * phi[i])
+        a2 = scipy.fft.irfft(fa, n=nt, axis=-1)
+        b2 = scipy.fft.irfft(fb, n=nt, axis=-1)
+        da = scipy.fft.irfft(1j * k * (fa + fb) / 2, n=nt, axis=-1)  # d/dtheta
+        # b2(theta) = a2(theta - delta) ~ a2 - delta * da  ->  (a2 - b2) = delta * da
+        diff = a2 - b2
+        cols = [da, da * np.cos(theta), da * np.sin(theta)]
+        atb = np.array([np.sum(c * diff) for c in cols])
+        ata = np.array([[np.sum(cu * cv) for cv in cols] for cu in cols])
         try:
             sol = np.linalg.solve(ata, atb)
             cov = np.linalg.inv(ata)

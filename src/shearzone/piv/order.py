@@ -124,23 +124,23 @@ def check_order(
         rows = range(int(grid.row_start[i]), int(grid.row_start[i + 1]))
         if not grid.inside[i] or w.sum() < p.min_band_modes or len(rows) < 2:
             continue
-        offs = [int(grid.spec_offset[j]) for j in rows]
+        o0 = int(grid.spec_offset[rows[0]])
+        # the ring's rows (contiguous in the spectra) of every frame used, and their band power
+        ring = {
+            t: sp[o0 : o0 + len(rows) * nk].reshape(len(rows), nk).astype(complex)
+            for t, sp in spec.items()
+        }
+        pw_rows = {t: (np.abs(x) ** 2) @ w for t, x in ring.items()}
         # grains, not the camera's pattern or noise (as texture.ring_texture): contrast floor
-        pw_ring = sum(np.abs(spec[pairs[0][0]][o : o + nk].astype(complex)) ** 2 for o in offs)
+        pw_ring = np.sum(np.abs(ring[pairs[0][0]]) ** 2, axis=0)
         if not pw_ring[0] > 0 or math.sqrt(2 * np.dot(w, pw_ring) / pw_ring[0]) < p.min_contrast:
             continue
         shifts, noise = [], []
         for a, b in pairs:
-            halves = []
-            for par in (0, 1):
-                c = np.zeros(nk, complex)
-                pw = 0.0
-                for o in offs[par::2]:
-                    sa = spec[a][o : o + nk].astype(complex)
-                    sb = spec[b][o : o + nk].astype(complex)
-                    c += np.conj(sa) * sb
-                    pw += float(np.sqrt(np.dot(w, np.abs(sa) ** 2) * np.dot(w, np.abs(sb) ** 2)))
-                halves.append((c, pw))
+            # two interleaved halves of the rows: the same grains through independent pixels
+            prod = np.conj(ring[a]) * ring[b]
+            pw = np.sqrt(pw_rows[a] * pw_rows[b])
+            halves = [(prod[par::2].sum(axis=0), float(pw[par::2].sum())) for par in (0, 1)]
             total = halves[0][0] + halves[1][0]
             pk = correlation_peak(total, w, halves[0][1] + halves[1][1])
             if not (pk.converged and not pk.at_edge and pk.strength >= 0.5):
