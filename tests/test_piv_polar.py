@@ -258,6 +258,7 @@ def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator)
     img = rng.random((83, 81)).astype(np.float32)
     assert np.all(g.n_rows_table % FFT_LANES == 0) and np.all(g.n_rows_table >= g.n_rows)
     assert np.any(g.n_rows_table > g.n_rows)  # some rings are padded
+    assert any(len(blk[4]) > 1 for blk in g.fft_blocks)  # rings of 2 rows go in pairs
     spec = ring_spectra(img, g)
     strips = unwrap_polar(img, g)
     for i, st in enumerate(strips):
@@ -269,8 +270,9 @@ def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator)
         block = np.zeros((int(g.n_rows_table[i]), st.shape[1]), np.float32)
         block[:nr] = st
         np.testing.assert_array_equal(rfft_rows(block), scipy.fft.rfft(block, axis=1))
-    for a, b, nrt, nt in g.layout:  # every FFT block lies inside the sample table
+    for a, b, nrt, nt, rings in g.fft_blocks:  # every FFT block lies inside the sample table
         assert b <= g.map_x.size and b - a == nrt * nt
+        assert sum(nr for _, nr, _, _ in rings) <= nrt < sum(nr for _, nr, _, _ in rings) + 4
 
 
 def test_block_refinement_and_lobe_kernel_match_the_plain_path(rng: np.random.Generator) -> None:

@@ -13,7 +13,11 @@ back to one row at a time. The extra rows of a block are the samples that follow
 table (the next ring's, or blank ones at the end), transformed and dropped; each row is
 transformed on its own, so the ring's spectra are bit-identical. Measured on the 99 rings of a
 1000 x 1000 px frame: the angular FFTs take 3.0 ms per frame with 4 rows per ring against 5.1 ms
-with 3.
+with 3. Rings of fewer rows than that are grouped instead (4 rings of 3 rows, 2 of 2, 4 of 1;
+:func:`_fft_groups`) and sampled at the length of the group's outermost ring, so their rows
+fill the SIMD blocks with no padding: 1.87 ms against 2.34 ms of FFTs a 1000 px frame (3 rows a
+ring; 3 % more samples; 2026-12-18). Rings of 4 rows or more are not grouped (7 rows padded to
+8 were no faster in groups of 4).
 
 Angles follow the image coordinates: theta = atan2(y - cy, x - cx) with x = column and y = row,
 so increasing theta turns clockwise on screen (first row at the top).
@@ -88,8 +92,12 @@ class RingGrid:
     n_rows, n_theta, n_k : ndarray of int, shape (n_rings,)
         Polar rows, angles per row, and stored angular wavenumbers (k = 0 .. n_k - 1) per ring.
     n_rows_table : ndarray of int, shape (n_rings,)
-        Rows of each ring's FFT block: `n_rows` rounded up to a multiple of :data:`FFT_LANES`
-        (the extra rows are the samples that follow in the table, dropped).
+        Rows of the FFT block that holds each ring: the rows of its group's rings
+        (`fft_group`) rounded up to a multiple of :data:`FFT_LANES` (the extra rows are the
+        samples that follow in the table, dropped).
+    fft_group : ndarray of int, shape (n_rings,)
+        The FFT block of each ring: consecutive rings of fewer rows than :data:`FFT_LANES` are
+        transformed together, at one length (see the module notes).
     row_radius_px : ndarray, shape (n_rows_total,)
         Radius of every polar row (px).
     row_ring : ndarray of int
@@ -120,6 +128,7 @@ class RingGrid:
     n_theta: np.ndarray
     n_k: np.ndarray
     n_rows_table: np.ndarray
+    fft_group: np.ndarray
     row_radius_px: np.ndarray
     row_ring: np.ndarray
     row_start: np.ndarray
@@ -153,14 +162,25 @@ class RingGrid:
         return int(self.spec_offset[-1])
 
     @functools.cached_property
-    def layout(self) -> list[tuple[int, int, int, int]]:
-        """Per ring ``(start, end, n_rows_table, n_theta)`` of its FFT block in the sample table."""
-        return [
-            (int(a), int(a + r * t), int(r), int(t))
-            for a, r, t in zip(
-                self.sample_offset[:-1], self.n_rows_table, self.n_theta, strict=True
-            )
-        ]
+    def fft_blocks(self) -> list[tuple[int, int, int, int, list[tuple[int, int, int, int]]]]:
+        """The FFT blocks of the sample table, in order.
+
+        Each is ``(start, end, n_rows_block, n_theta, rings)``: its samples
+        ``[start, end)``, transformed as ``n_rows_block`` rows of ``n_theta``, and per ring of
+        the block ``(first_row_in_block, n_rows, n_k, spec_start)`` of the rows it stores.
+        """
+        blocks: list[tuple[int, int, int, int, list[tuple[int, int, int, int]]]] = []
+        for i in range(self.n_rings):
+            nr, nk = int(self.n_rows[i]), int(self.n_k[i])
+            spec = int(self.spec_offset[self.row_start[i]])
+            if i and self.fft_group[i] == self.fft_group[i - 1]:
+                rings = blocks[-1][4]
+                row0 = rings[-1][0] + rings[-1][1]
+                rings.append((row0, nr, nk, spec))
+                continue
+            a, nrt, nt = int(self.sample_offset[i]), int(self.n_rows_table[i]), int(self.n_theta[i])
+            blocks.append((a, a + nrt * nt, nrt, nt, [(0, nr, nk, spec)]))
+        return blocks
 
     @functools.cached_property
     def spec_layout(self) -> list[tuple[int, int, int]]:
@@ -173,6 +193,28 @@ class RingGrid:
     def ring_rows(self, i: int) -> slice:
         """The polar rows of ring `i` (a slice into the row arrays)."""
         return slice(int(self.row_start[i]), int(self.row_start[i + 1]))
+
+
+def _fft_groups(n_rows: np.ndarray) -> list[tuple[int, int]]:
+    """Consecutive rings whose rows are transformed as one block, as ``(first, end)`` ranges.
+
+    A ring of fewer rows than :data:`FFT_LANES` would pad its block with rows that are
+    transformed and dropped (3 rows: a third more work); the smallest run of such rings of the
+    same row count whose rows fill whole SIMD blocks (4 rings of 3 rows, 2 of 2) is transformed
+    together instead, at the length of its outermost ring. Rings of `FFT_LANES` rows or more
+    are transformed alone (7 rows pad to 8: grouping 4 of them measured no faster).
+    """
+    out = []
+    i, n = 0, len(n_rows)
+    while i < n:
+        nr = int(n_rows[i])
+        size = 1 if nr >= FFT_LANES else FFT_LANES // math.gcd(nr, FFT_LANES)
+        j = i + 1
+        while j < n and j - i < size and int(n_rows[j]) == nr:
+            j += 1
+        out.append((i, j))
+        i = j
+    return out
 
 
 def polar_grid(
@@ -219,37 +261,50 @@ def polar_grid(
     edges = np.asarray(edges_mm, dtype=float)
     cx, cy = float(center_px[0]), float(center_px[1])
     n_rings = len(edges) - 1
-    n_rows = np.empty(n_rings, dtype=np.int64)
-    n_theta = np.empty(n_rings, dtype=np.int64)
-    n_k = np.empty(n_rings, dtype=np.int64)
+    r0 = edges[:-1] / mm_per_px
+    r1 = edges[1:] / mm_per_px
+    n_rows = np.maximum(1, np.round((r1 - r0) / (row_spacing_px or sample_spacing_px))).astype(
+        np.int64
+    )
+    # 5-smooth lengths: pocketfft's real transform has radix 2, 3, 4 and 5 passes only (with
+    # 7 and 11 in the length it was 20 % slower per frame for 1.5 % fewer samples)
+    n_theta = np.array(
+        [
+            scipy.fft.next_fast_len(max(16, int(np.ceil(2 * np.pi * r / sample_spacing_px))), True)
+            for r in r1
+        ],
+        dtype=np.int64,
+    )
+    n_theta += n_theta % 2
+    group = _fft_groups(n_rows)
+    for g0, g1 in group:  # rings transformed together share the outermost one's length
+        n_theta[g0:g1] = n_theta[g1 - 1]
+    rc = 0.5 * (r0 + r1)
+    n_k = np.clip(
+        np.floor(2 * np.pi * rc / min_wavelength_px).astype(np.int64) + 1, 2, n_theta // 2
+    )
     inside = np.empty(n_rings, dtype=bool)
     radii: list[np.ndarray] = []
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
     h, w = shape
     for i in range(n_rings):
-        r0, r1 = edges[i] / mm_per_px, edges[i + 1] / mm_per_px
-        nr = max(1, round((r1 - r0) / (row_spacing_px or sample_spacing_px)))
-        rr = r0 + (np.arange(nr) + 0.5) * (r1 - r0) / nr
-        # 5-smooth lengths: pocketfft's real transform has radix 2, 3, 4 and 5 passes only (with
-        # 7 and 11 in the length it was 20 % slower per frame for 1.5 % fewer samples)
-        nt = scipy.fft.next_fast_len(
-            max(16, int(np.ceil(2 * np.pi * r1 / sample_spacing_px))), real=True
-        )
-        nt += nt % 2
-        rc = 0.5 * (r0 + r1)
-        kmax = int(np.floor(2 * np.pi * rc / min_wavelength_px))
-        n_k[i] = int(np.clip(kmax + 1, 2, nt // 2))
+        nr, nt = int(n_rows[i]), int(n_theta[i])
+        rr = r0[i] + (np.arange(nr) + 0.5) * (r1[i] - r0[i]) / nr
         theta = 2 * np.pi * np.arange(nt) / nt
         x = cx + rr[:, None] * np.cos(theta)[None, :]
         y = cy + rr[:, None] * np.sin(theta)[None, :]
         inside[i] = bool(x.min() >= 0 and y.min() >= 0 and x.max() <= w - 1 and y.max() <= h - 1)
-        n_rows[i], n_theta[i] = nr, nt
         radii.append(rr)
         xs.append(x.ravel())
         ys.append(y.ravel())
-    n_rows_table = -(-n_rows // FFT_LANES) * FFT_LANES
     sample_offset = np.concatenate([[0], np.cumsum(n_rows * n_theta)]).astype(np.int64)
+    # each group's FFT block: its rings' rows, rounded up to a multiple of FFT_LANES
+    group_of = np.empty(n_rings, dtype=np.int64)
+    n_rows_table = np.empty(n_rings, dtype=np.int64)
+    for gi, (g0, g1) in enumerate(group):
+        group_of[g0:g1] = gi
+        n_rows_table[g0:g1] = -(-int(n_rows[g0:g1].sum()) // FFT_LANES) * FFT_LANES
     row_radius = np.concatenate(radii)
     row_ring = np.repeat(np.arange(n_rings), n_rows)
     row_k = np.repeat(n_k, n_rows)
@@ -257,8 +312,11 @@ def polar_grid(
     ring_offset = np.concatenate([[0], np.cumsum(n_k)]).astype(np.int64)
     total = int(sample_offset[-1])
     # blank samples (outside the frame) after the last ring, so every FFT block fits
-    end = int(np.max(sample_offset[:-1] + n_rows_table * n_theta))
-    m = -(-end // _MAP_WIDTH)
+    starts = np.array([sample_offset[g0] for g0, _ in group], dtype=np.int64)
+    end = int(
+        np.max(starts + n_rows_table[[g0 for g0, _ in group]] * n_theta[[g0 for g0, _ in group]])
+    )
+    m = -(-max(end, total) // _MAP_WIDTH)
     map_x = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
     map_y = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
     map_x[:total] = np.concatenate(xs)
@@ -271,6 +329,7 @@ def polar_grid(
         n_theta=n_theta,
         n_k=n_k,
         n_rows_table=n_rows_table,
+        fft_group=group_of,
         row_radius_px=row_radius,
         row_ring=row_ring,
         row_start=np.concatenate([[0], np.cumsum(n_rows)]).astype(np.int64),
@@ -397,12 +456,14 @@ def ring_spectra(
     """
     if out is None:
         out = np.empty(grid.n_spec, dtype=np.complex64)
-    if isinstance(frame, list):
-        blocks = frame
-    else:
+    if not isinstance(frame, list):
         flat = _sample(frame, grid, None, work).ravel()
-        blocks = [flat[a:b].reshape(nrt, nt) for a, b, nrt, nt in grid.layout]
-    for strip, (nr, nk, a) in zip(blocks, grid.spec_layout, strict=True):
-        # a block of n_rows_table rows per call (SIMD); the ring's own rows are stored
+        for a, b, nrt, nt, rings in grid.fft_blocks:
+            # a block of a multiple of FFT_LANES rows per call (SIMD); the rings' rows stored
+            spec = rfft_rows(flat[a:b].reshape(nrt, nt))
+            for row0, nr, nk, o in rings:
+                out[o : o + nr * nk].reshape(nr, nk)[...] = spec[row0 : row0 + nr, :nk]
+        return out
+    for strip, (nr, nk, a) in zip(frame, grid.spec_layout, strict=True):
         out[a : a + nr * nk].reshape(nr, nk)[...] = rfft_rows(strip)[:nr, :nk]
     return out
