@@ -17,7 +17,9 @@ from __future__ import annotations
 import statistics
 import sys
 import tempfile
+import threading
 import time
+import warnings
 from functools import partial
 from pathlib import Path
 from typing import Any
@@ -147,6 +149,37 @@ def _read_floor(frames: FrameSequence) -> None:
         to_gray(cv2.imread(str(path), cv2.IMREAD_UNCHANGED))
 
 
+def _two_core_efficiency(repeats: int = 3) -> float:
+    """How much of a second core this machine gives now: the time of one thread's fixed OpenCV
+    work over that of two threads doing it each at once (1: two full cores; less on a virtual
+    machine whose host is busy). The PIV's ratios to the one-thread decode rest on two cores,
+    so they are only comparable between runs at similar values."""
+    img = np.random.default_rng(0).random((1500, 1500)).astype(np.float32)
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+
+    def work() -> None:
+        for _ in range(40):
+            cv2.GaussianBlur(img, (9, 9), 1.5)
+
+    try:
+        one, two = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            work()
+            one.append(time.perf_counter() - t0)
+            pair = [threading.Thread(target=work) for _ in range(2)]
+            t0 = time.perf_counter()
+            for t in pair:
+                t.start()
+            for t in pair:
+                t.join()
+            two.append(time.perf_counter() - t0)
+    finally:
+        cv2.setNumThreads(threads)
+    return statistics.median(one) / statistics.median(two)
+
+
 def speed(quick: bool, tmp: Path) -> list[dict[str, Any]]:
     """PIV wall time against one thread decoding the same PNG folder, and against 30 fps.
 
@@ -179,12 +212,27 @@ def speed(quick: bool, tmp: Path) -> list[dict[str, Any]]:
                 frames, fps=30.0, omega_drive=0.13, center_px=center, mm_per_px=mmpp, progress=False
             )
 
+        def whole(out=out, center=center, mmpp=mmpp) -> None:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # e.g. the axis check's suggestions
+                run_piv(
+                    out,
+                    fps=30.0,
+                    omega_drive=0.13,
+                    center_px=center,
+                    mm_per_px=mmpp,
+                    progress=False,
+                )
+
         piv()  # warm-up (numba compilation, page cache)
-        t_read, t_piv, c_read, c_piv = [], [], [], []
+        whole()
+        efficiency = _two_core_efficiency()
+        t_read, t_piv, c_read, c_piv, t_run, c_run = [], [], [], [], [], []
         for _ in range(repeats):  # interleaved, so both see the same load
             for fn, wall, cpu in (
                 (partial(_read_floor, frames), t_read, c_read),
                 (piv, t_piv, c_piv),
+                (whole, t_run, c_run),
             ):
                 c0, t0 = time.process_time(), time.perf_counter()
                 fn()
@@ -205,6 +253,11 @@ def speed(quick: bool, tmp: Path) -> list[dict[str, Any]]:
                 "piv_cpu_ms_per_frame": 1e3 * statistics.median(c_piv) / n,
                 # what two otherwise idle cores allow at best: the PIV's CPU time spread on both
                 "piv_fps_bound_2_cores": 2 * n / statistics.median(c_piv),
+                # end to end: run_piv with the axis and scale given (its checks of the frame
+                # order, the axis against the flow and the scale against the wall included)
+                "run_piv_over_read": statistics.median(t_run) / tr,
+                "run_piv_s": statistics.median(t_run),
+                "two_core_efficiency": efficiency,
                 "decode_threads": default_workers(),
                 "repeats": repeats,
             }
