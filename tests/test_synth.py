@@ -617,3 +617,22 @@ def test_profile_file_in_other_units_is_refused(tmp_path):
     ).to_netcdf(tmp_path / "metres.nc")
     with pytest.raises(InputError, match="'r' is in 'm'; 'mm' is expected"):
         TabulatedProfile.from_file(tmp_path / "metres.nc")
+
+
+def test_bead_edge_over_the_wall_adds_light_without_hiding_the_wall():
+    """Blurring is linear: across a bead that touches the wall (both edges at x = 0, blurred by
+    the same Gaussian), the image is the blur of the sharp scene, ``bead (1 - Phi) + wall Phi``.
+    The beads hide only the gaps' layer they lie on; hiding the blurred background under the
+    blurred bead instead gives the wall ``Phi (1 - C)`` (a quarter at the edge, not a half),
+    which read the wall's edge 0.2-0.3 px outwards. Exact arithmetic, so 1e-12."""
+    from scipy import special
+
+    from shearzone.data_synthetic._render import composite
+
+    x = np.linspace(-4, 4, 81)[None, :]
+    phi = 0.5 * special.erfc(-x / (math.sqrt(2) * 0.8))  # the wall's blurred share
+    gap, wall, bead = 0.08, 0.62, 0.3
+    cover = 1 - phi  # the bead's blurred coverage, its edge on the wall's
+    background = gap * (1 - phi) + wall * phi
+    val = composite(cover, bead * cover, np.zeros_like(x), background, (1 - phi, gap))
+    np.testing.assert_allclose(val, bead * (1 - phi) + wall * phi, atol=1e-12)

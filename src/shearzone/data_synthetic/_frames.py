@@ -15,6 +15,7 @@ from ._params import Camera, Look, Scene
 from ._profiles import ErfProfile, TabulatedProfile, as_profile
 from ._render import Engine, finish, splat
 from ._state import SceneState, scene_state
+from ._static import GAP_LEVEL
 
 CONTRAST_PIVOT = 0.25  # grey level kept fixed by Look.contrast
 
@@ -48,6 +49,7 @@ def render_frame(state: SceneState, grains: GrainPositions, rng: np.random.Gener
         body,
         spec,
         background=state.static.background,
+        under=(state.static.gap_share, GAP_LEVEL),
         lamp=state.static.lamp,
         glare=state.static.glare,
         gain=gain,

@@ -134,6 +134,8 @@ def finish_numba(
     body: np.ndarray,
     spec: np.ndarray,
     background: np.ndarray,
+    under_share: np.ndarray,
+    under_level: float,
     lamp: np.ndarray,
     glare: np.ndarray,
     gain: float,
@@ -150,10 +152,13 @@ def finish_numba(
     for i in range(h):
         for j in range(w):
             c = cover[i, j]
-            k = min(c, 1.0)
-            val = background[i, j] * (1.0 - k) + spec[i, j]
+            # the beads hide only the gaps' layer they lie on (share under_share, level
+            # under_level); inside the cell that is all of the background
+            k = min(c, under_share[i, j])
+            bg = background[i, j]
+            val = bg * (1.0 - k) + (bg - under_level) * k + spec[i, j]
             if c > 0:
-                val += body[i, j] * (k / c)
+                val += body[i, j] * (min(c, 1.0) / c)
             val = pivot + contrast * (val - pivot)
             val = val * (lamp[i, j] * gain)
             if use_glare:

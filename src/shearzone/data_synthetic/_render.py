@@ -19,7 +19,13 @@ intensities move faithfully with sub-pixel shifts (no peak locking from the rend
 ``sharp`` mode is deliberately aliased. Contributions are summed per pixel as coverage C, body
 B and highlight S, which makes the result independent of the order of the grains and identical
 between the engines; overlaps (small after packing) are blended:
-``I = bg (1 - min(C,1)) + B min(C,1)/C + S``.
+``I = bg - (bg - g) k + B min(C,1)/C + S`` with ``k = min(C, w)``: the beads hide only the layer
+they lie on, the gaps (level g, weight w = its blurred share of the pixel; inside the cell
+g = bg and w = 1, so ``I = bg (1 - min(C,1)) + ...``). Blurring is linear, so a bead touching
+the wall whose blurred edge spills over it adds its light there without hiding the wall's:
+the wall keeps its blurred share ``Phi`` (hiding the blurred background under the blurred bead
+instead would leave the wall ``Phi (1 - C)``, a quarter instead of a half at the edge, which
+read the wall's edge 0.2-0.3 px outwards at 3.6 px beads against a linear camera's image).
 
 Two engines: ``"numba"`` (``_kernel``: a compiled loop splatting each grain within its bounding
 circle, the grains sorted by position so that memory is touched in order) and ``"numpy"``
@@ -205,12 +211,27 @@ def _shading_constants(sigma: float, sharp: bool) -> tuple[float | bool, ...]:
 
 
 def composite(
-    cover: np.ndarray, body: np.ndarray, spec: np.ndarray, background: np.ndarray
+    cover: np.ndarray,
+    body: np.ndarray,
+    spec: np.ndarray,
+    background: np.ndarray,
+    under: tuple[np.ndarray, float] | None = None,
 ) -> np.ndarray:
-    """Blend the accumulated grain images over `background` (see module docstring)."""
-    k = np.minimum(cover, 1.0)
-    val = background * (1.0 - k) + spec
-    val += body * np.divide(k, cover, out=np.zeros_like(cover), where=cover > 0)
+    """Blend the accumulated grain images over `background` (see module docstring).
+
+    `under` is the layer the beads lie on, as (its share of each pixel (1), its level
+    (fraction of full scale)); None: all of `background` (a uniform one, :func:`render_grains`).
+    """
+    if under is None:
+        k = np.minimum(cover, 1.0)
+        val = background * (1.0 - k) + spec
+    else:
+        share, level = under
+        k = np.minimum(cover, share)
+        val = background * (1.0 - k) + (background - level) * k + spec
+    val += body * np.divide(
+        np.minimum(cover, 1.0), cover, out=np.zeros_like(cover), where=cover > 0
+    )
     return val
 
 
@@ -220,6 +241,7 @@ def finish(
     spec: np.ndarray,
     *,
     background: np.ndarray,
+    under: tuple[np.ndarray, float],
     lamp: np.ndarray,
     glare: np.ndarray | None,
     gain: float,
@@ -232,6 +254,9 @@ def finish(
     engine: str,
 ) -> np.ndarray:
     """Composite, apply contrast, lamp field, flicker gain, glare and noise; quantise.
+
+    `under` is the gaps' layer the beads hide, (its share of each pixel (1), its level): see
+    :func:`composite`.
 
     ``I = ((pivot + contrast (composite - pivot)) lamp gain + glare``, then
     ``+ sqrt(read^2 + shot max(I, 0)) * noise``, then ``floor(I (2^b - 1) + 0.5)`` clipped.
@@ -249,6 +274,8 @@ def finish(
             body,
             spec,
             background,
+            under[0],
+            float(under[1]),
             lamp,
             empty if glare is None else glare,
             float(gain),
@@ -260,7 +287,7 @@ def finish(
             top,
         )
         return out
-    val = composite(cover, body, spec, background)
+    val = composite(cover, body, spec, background, under)
     val = pivot + contrast * (val - pivot)
     val = val * (lamp * gain)
     if glare is not None:

@@ -48,6 +48,9 @@ class StaticField:
     ----------
     background : numpy.ndarray
         Seen where no bead covers: dark gaps inside R, the textured bright rim, dark beyond.
+    gap_share : numpy.ndarray
+        The gaps' (blurred) share of each pixel (1): the layer the beads lie on and hide (1
+        inside the cell, 0 on the rim; at level ``GAP_LEVEL``).
     lamp : numpy.ndarray
         Multiplicative lamp field (1): a linear gradient times vignetting.
     glare : numpy.ndarray or None
@@ -55,6 +58,7 @@ class StaticField:
     """
 
     background: np.ndarray
+    gap_share: np.ndarray
     lamp: np.ndarray
     glare: np.ndarray | None
 
@@ -115,4 +119,4 @@ def static_field(
         glare = look.glare * np.exp(
             -0.5 * ((a_ / (0.30 * big_r_px)) ** 2 + (b_ / (0.06 * big_r_px)) ** 2)
         )
-    return StaticField(background, lamp, glare)
+    return StaticField(background, 1.0 - inside, lamp, glare)
