@@ -32,7 +32,7 @@ from scipy import ndimage
 from shearzone.data_synthetic import Camera, ErfProfile, Look, Scene, render_frames
 from shearzone.errors import CalibrationError
 from shearzone.piv import FrameSequence
-from shearzone.piv.calibration import find_wall
+from shearzone.piv.calibration import find_wall, wall_center_error
 from shearzone.piv.spectrum import texture_spectrum_or_none
 
 ROUGH = ErfProfile(R_s_mm=60.0, delta_mm=8.0)
@@ -77,6 +77,9 @@ def _row(kind: str, stack: np.ndarray, cx: float, cy: float, r_true: float, **me
         dy=w.center_px[1] - cy,
         axis_stated=w.fit_rms_px / math.sqrt(w.n_points / 2),
         R_stated=w.fit_rms_px / math.sqrt(w.n_points),
+        axis_harm=w.center_err_px,
+        axis_err_stated=wall_center_error(w, stack),
+        R_harm=w.radius_err_px,
         rms=w.fit_rms_px,
         n=w.n_points,
         blur=w.blur_px,

@@ -74,6 +74,7 @@ def measure(photo: str, n: int, zoom: float, wall: str, psf: float = 0.0, noise:
             rms=cal.wall_fit_rms_px,
             npts=cal.n_edge_points,
             bias_px=cal.wall_edge_bias_px,
+            axis_err_stated=cal.wall_center_err_px,
             refused="",
         )
     except CalibrationError as exc:

@@ -31,26 +31,52 @@ import numpy as np
 from shearzone.errors import CalibrationError
 
 from ._circle import HINT, sample_rays
+from .spectrum import texture_spectrum_or_none
 from .wall_edge import Wall, step_edge, texture_end
 from .wall_rays import bright_surround_edge, bright_wall_edge, dark_wall_edge
 from .wall_texture import texture_circle, texture_disk, texture_edge, texture_map
 
-#: Largest bias of :func:`~shearzone.piv.wall_edge.step_edge`'s radius measured (px): +0.29 to
-#: +0.48 on ``shearzone.data_synthetic`` at 400 px (five seeds; whole 3.6 px beads against the
-#: wall, their gaps and blurred limbs smear the step outwards), +0.07 at 1000 px; -0.12 to
-#: -0.02 on ``tests/independent_footage`` (600 and 1000 px, bright and grain-grey walls);
-#: within 0.16 on three photographs cut by bright, dark and grain-grey walls at 500 and
-#: 1000 px (issue 9).
+#: Largest bias of :func:`~shearzone.piv.wall_edge.step_edge`'s radius measured (px), a bound:
+#: ``bench/bench_wall_bias.py`` (136 cases, held-out seeds 11-14, 2026-12-18) -0.10 to +0.26 on
+#: ``shearzone.data_synthetic`` (3-12 px beads, 400-1000 px frames; outwards on beads of
+#: 3.6-5 px, whose dark limbs and gaps against the wall make the step's inner level highest
+#: right at the edge), +0.09 to +0.24 on its scene through a linear camera, -0.15 to +0.12 on
+#: ``tests/independent_footage`` (bright and grain-grey walls, 3.6-10 px grains); within 0.16
+#: on three photographs cut by bright, dark and grain-grey walls at 500 and 1000 px (issue 9).
+#: (Up to +0.58 on data_synthetic before its renderer stopped hiding the wall under the beads'
+#: blurred edges.)
 STEP_EDGE_BIAS_PX = 0.5
 #: Largest bias of the per-ray crossings (:mod:`~shearzone.piv.wall_rays`) measured (px): grains
-#: touching the wall spill their blurred edges over it (0.3 px outwards on data_synthetic at
-#: 400 px); a grain cut by the wall as bright as it moves the crossing inwards (0.07-0.12 px on
-#: photographs here, 0.51 px reported on a gravel photograph at 1000 px, issue 9).
+#: touching the wall, their dark blurred limbs against it, move the crossing outwards (+0.14 to
+#: +0.21 px on data_synthetic at 400-1000 px, +0.17 through a linear camera; 0.3 before the
+#: renderer's fix); a grain cut by the wall as bright as it moves the crossing inwards
+#: (0.07-0.12 px on photographs here, 0.51 px reported on a gravel photograph at 1000 px,
+#: issue 9).
 RAY_EDGE_BIAS_PX = 0.5
 #: Largest scatter of the per-ray crossings about their circle for one edge (px).
 RAY_SCATTER_MAX_PX = 1.0
+#: The lamp's shading of the beads against the wall (lit limbs on one side of the cell,
+#: shaded ones on the other) reads the edge a little differently on each side; the circle
+#: takes that first harmonic as a shift of its centre, which no scatter about it shows. Its
+#: size, as a standard error of each centre component, is this over the grain size in px
+#: (px^2): fitted so that the centre's error over its stated error has RMS 1 on 80 components
+#: of ``bench/bench_wall_bias.py`` (seeds 1-4: data_synthetic, its scene through a linear
+#: camera, the independent renderer; 3-12 px grains), uniformly over grain size (RMS 0.83-1.05
+#: per size class; a constant floor gave 1.13 at 3-4 px and 0.58 at 8-12 px). Errors were up to
+#: 0.32 px at 3 px grains, 0.05 px at 12 px, against 0.02-0.07 px from the scatter alone.
+AXIS_SHADING_PX2 = 0.4
+#: The grain size (px) assumed when the texture's spectrum cannot be measured, and the least
+#: one used (finer texture is not resolved anyway).
+AXIS_SHADING_MIN_GRAIN_PX = 3.0
 
-__all__ = ["Calibration", "Wall", "calibrate", "find_wall", "given_calibration"]
+__all__ = [
+    "Calibration",
+    "Wall",
+    "calibrate",
+    "find_wall",
+    "given_calibration",
+    "wall_center_error",
+]
 
 
 @dataclass(frozen=True)
@@ -77,6 +103,10 @@ class Calibration:
     wall_edge_bias_px : float
         The largest bias measured for the method that found the wall's radius (px); NaN when
         the wall was not measured.
+    wall_center_err_px : float
+        Standard error of each component of the wall's centre (px): its edge points' scatter
+        at low angular harmonics and the lamp's shading (:func:`wall_center_error`); NaN when
+        the wall was not measured.
     """
 
     center_px: tuple[float, float]
@@ -87,6 +117,39 @@ class Calibration:
     wall_fit_rms_px: float = float("nan")
     n_edge_points: int = 0
     wall_edge_bias_px: float = float("nan")
+    wall_center_err_px: float = float("nan")
+
+
+def wall_center_error(wall: Wall, frames: np.ndarray) -> float:
+    """Standard error of each component of `wall`'s centre (px).
+
+    The statistical part (the edge points' scatter at low angular harmonics,
+    :func:`~shearzone.piv.wall_edge.harmonic_errors`; ``fit_rms_px / sqrt(n/2)`` when the method
+    gives none) in quadrature with the lamp's shading, ``AXIS_SHADING_PX2`` over the grain
+    size in px measured from the texture's spectrum about the centre
+    (:func:`~shearzone.piv.spectrum.texture_spectrum_or_none`).
+
+    Parameters
+    ----------
+    wall : Wall
+        The fitted wall.
+    frames : ndarray, shape (rows, columns) or (frames, rows, columns)
+        The frames it was found on (the first is used for the spectrum).
+
+    Returns
+    -------
+    float
+        Standard error per component (px).
+    """
+    stat = wall.center_err_px
+    if not np.isfinite(stat):
+        stat = wall.fit_rms_px / math.sqrt(max(wall.n_points, 1) / 2)
+    arr = np.asarray(frames, dtype=np.float32)
+    first = arr if arr.ndim == 2 else arr[0]
+    spec = texture_spectrum_or_none(first, wall.center_px, wall.radius_px)
+    grain = AXIS_SHADING_MIN_GRAIN_PX if spec is None else spec.grain_px
+    shading = AXIS_SHADING_PX2 / max(grain, AXIS_SHADING_MIN_GRAIN_PX)
+    return float(math.hypot(stat, shading))
 
 
 def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
@@ -367,9 +430,10 @@ def calibrate(
     -----
     When both the axis and the scale are given, the wall is still searched for; where it is
     not in view (a zoomed camera) the given values stand, checked only against the frame.
-    The wall's centre is good to a few hundredths of a pixel and its radius to about 0.2 %,
-    so the tolerances (2 px or 1 % of R, 2 % of R) refuse only what is plainly wrong; the flow
-    checks the axis more finely afterwards (:func:`~shearzone.piv.check_center`).
+    The wall's centre is good to 0.05-0.3 px (finer for larger grains, ``wall_center_err_px``)
+    and its radius to about 0.2 %, so the tolerances (2 px or 1 % of R, 2 % of R) refuse only
+    what is plainly wrong; the flow checks the axis more finely afterwards
+    (:func:`~shearzone.piv.check_center`).
     """
     arr = np.asarray(image)
     shape = (int(arr.shape[-2]), int(arr.shape[-1]))
@@ -405,4 +469,5 @@ def calibrate(
         wall_fit_rms_px=wall.fit_rms_px,
         n_edge_points=wall.n_points,
         wall_edge_bias_px=wall.bias_px,
+        wall_center_err_px=wall_center_error(wall, arr),
     )

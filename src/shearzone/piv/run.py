@@ -98,7 +98,9 @@ def _calibration_errors(
     if cal.center_source.endswith("+flow"):
         axis = float(np.hypot(centre.get("center_check_err_px", 0.0), FLOW_AXIS_BIAS_PX))
     elif cal.center_source == "wall" and cal.n_edge_points > 0:
-        axis = cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points / 2)
+        axis = cal.wall_center_err_px
+        if not np.isfinite(axis):
+            axis = cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points / 2)
     # a given axis the flow did not move is taken as given: the flow's own offset there (its
     # lamp-facing systematic) is no evidence against it
     return float(scale), float(axis)

@@ -33,7 +33,7 @@ from shearzone.errors import CalibrationError
 
 from ._circle import HINT, fit_circle, sample_rays
 
-__all__ = ["Wall", "angular_texture", "step_edge", "texture_end"]
+__all__ = ["Wall", "angular_texture", "harmonic_errors", "step_edge", "texture_end"]
 
 #: How far inside the edge (px, beyond three blur widths) the step fit looks at the grains.
 INNER_FIT_PX = 2.0
@@ -67,6 +67,12 @@ class Wall:
     bias_px : float
         The largest bias of the method that found it, measured (px); carried into the scale's
         error (:mod:`~shearzone.piv.calibration`).
+    center_err_px : float
+        Statistical standard error of each centre component (px) from the edge points' scatter
+        about the circle at low angular harmonics (:func:`harmonic_errors`); NaN when the
+        method does not give one.
+    radius_err_px : float
+        The same for the radius (px).
     """
 
     center_px: tuple[float, float]
@@ -76,6 +82,50 @@ class Wall:
     blur_px: float = float("nan")
     step_z: float = float("nan")
     bias_px: float = float("nan")
+    center_err_px: float = float("nan")
+    radius_err_px: float = float("nan")
+
+
+#: Angular harmonics of the edge points' residuals that stand in for the first (the centre) and
+#: the zeroth (the radius), which the circle absorbs: the lowest the fit leaves, 8 degrees of
+#: freedom.
+ERROR_HARMONICS = (2, 3, 4, 5)
+
+
+def harmonic_errors(theta: np.ndarray, resid: np.ndarray) -> tuple[float, float]:
+    """Standard errors (px) of a fitted circle's centre (each component) and of its radius.
+
+    The circle absorbs the residuals' zeroth and first angular harmonics (radius and centre);
+    their power is read from the next ones (`ERROR_HARMONICS`), which the circle leaves. For
+    independent edge points of scatter s this is the usual ``s / sqrt(n/2)`` and ``s / sqrt(n)``;
+    when neighbouring points share their errors (a grain cut by two sectors, a stretch of wall
+    where the beads lie in a row) the low harmonics carry more power than the scatter says,
+    and so do the centre and the radius. Never less than the independent points' value.
+
+    Parameters
+    ----------
+    theta : ndarray
+        Angles of the edge points (rad).
+    resid : ndarray
+        Their radial distances from the circle (px).
+
+    Returns
+    -------
+    (float, float)
+        Centre (per component) and radius standard errors (px).
+    """
+    th = np.asarray(theta, dtype=float)
+    d = np.asarray(resid, dtype=float)
+    n = d.size
+    # |c_m|^2 with c_m = (2/n) sum d e^{-i m theta}: 4 s^2 / n for independent points of scatter
+    # s, of which each centre component's variance is half, the radius's a quarter
+    power = float(
+        np.mean([abs(2 * np.mean(d * np.exp(-1j * m * th))) ** 2 for m in ERROR_HARMONICS])
+    )
+    s2 = float(np.mean(d * d))
+    center = math.sqrt(max(power / 2, s2 / (n / 2)))
+    radius = math.sqrt(max(power / 4, s2 / n))
+    return center, radius
 
 
 def _step_terms(p: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -320,7 +370,8 @@ def step_edge(
             f"the cell wall's edge is not a circle: its {n_used} sectors scatter by "
             f"{rms:.2f} px about it, more than the edge's own width ({blur:.2f} px); {HINT}"
         )
-    return Wall((cx, cy), r, rms, n_used, blur, z_med)
+    c_err, r_err = harmonic_errors(th_a[keep], d[keep])
+    return Wall((cx, cy), r, rms, n_used, blur, z_med, center_err_px=c_err, radius_err_px=r_err)
 
 
 def angular_texture(
