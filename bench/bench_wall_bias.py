@@ -9,8 +9,10 @@ takes them for its wall search. Per case: the radius found minus the true (px), 
 (x, y; px), the stated axis error, the fitted blur and sector scatter, from
 :func:`~shearzone.piv.calibration.find_wall` (the whole chain) seeded by nothing but the frames.
 
-Run: ``.venv/bin/python bench/bench_wall_bias.py [--seeds 1,2,3] [--which synth,indep,linear]``;
-rows in ``bench/results/wall_bias.json`` (one JSON object a line).
+Run: ``.venv/bin/python bench/bench_wall_bias.py [--seeds 11,12,13,14] [--which
+synth,indep,linear]`` (or ``bench/run.py [--quick] wall_bias``); rows in
+``bench/results/wall_bias.json`` (one JSON object a line), a Markdown summary on stdout. Seeds
+1-4 were used to develop the changes and set the centre's shading term, 11-14 held out.
 """
 
 from __future__ import annotations
@@ -170,33 +172,72 @@ def indep_case(size: int, grain_px: float, wall: str, psf: float, seed: int) -> 
     )
 
 
-def main() -> None:
-    ap = argparse.ArgumentParser()
-    ap.add_argument("--seeds", default="1,2,3")
-    ap.add_argument("--which", default="synth,indep,linear")
-    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "wall_bias.json"))
-    a = ap.parse_args()
-    seeds = [int(s) for s in a.seeds.split(",")]
-    out = Path(a.out)
+def run(seeds: list[int], which: str, out: Path) -> list[dict]:
+    """Every configuration of `which` (``synth``, ``linear``, ``indep``) on every seed; the rows
+    are written to `out` one JSON object a line as they come, and returned."""
     out.parent.mkdir(exist_ok=True, parents=True)
+    rows = []
     with out.open("w") as fh:
         for seed in seeds:
             jobs = []
-            if "synth" in a.which:
+            if "synth" in which:
                 jobs += [lambda s=s, g=g, seed=seed: synth_case(s, g, seed) for s, g in SYNTH]
-            if "linear" in a.which:
+            if "linear" in which:
                 jobs += [lambda s=s, g=g, seed=seed: linear_case(s, g, seed) for s, g in LINEAR]
-            if "indep" in a.which:
+            if "indep" in which:
                 jobs += [lambda p=p, seed=seed: indep_case(*p, seed) for p in INDEP]
             for job in jobs:
                 t0 = time.time()
                 row = job()
                 row["seconds"] = round(time.time() - t0, 1)
                 row = {k: round(v, 4) if isinstance(v, float) else v for k, v in row.items()}
-                print(json.dumps(row), flush=True)
+                print(json.dumps(row), file=sys.stderr, flush=True)
                 fh.write(json.dumps(row) + "\n")
                 fh.flush()
+                rows.append(row)
+    return rows
+
+
+def summary(rows: list[dict]) -> str:
+    """A Markdown table: per configuration, R found - true over the seeds, and the RMS of the
+    centre's error over its stated error (per component)."""
+    groups: dict[tuple, list[dict]] = {}
+    for r in rows:
+        key = (r["kind"], r["size"], r["grain_px"], r.get("wall", ""), r.get("psf", ""))
+        groups.setdefault(key, []).append(r)
+    lines = [
+        "| renderer | px | grain px | wall | psf | R found - true (px) | axis z RMS | refused |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for (kind, size, g, wall, psf), rs in groups.items():
+        ok = [r for r in rs if "R_err" in r]
+        z = [r[c] / r["axis_err_stated"] for r in ok for c in ("dx", "dy")]
+        zr = f"{math.sqrt(sum(v * v for v in z) / len(z)):.2f}" if z else "-"
+        errs = " ".join(f"{r['R_err']:+.2f}" for r in ok)
+        lines.append(
+            f"| {kind} | {size} | {g:g} | {wall} | {psf} | {errs} | {zr} | {len(rs) - len(ok)} |"
+        )
+    return "\n".join(lines)
+
+
+def main(quick: bool = False) -> str:
+    """``bench/run.py``'s entry: seed 11 of data_synthetic and the independent renderer (quick),
+    or seeds 11-14 of all three; rows in ``bench/results/wall_bias.json``."""
+    seeds = [11] if quick else [11, 12, 13, 14]
+    which = "synth,indep" if quick else "synth,indep,linear"
+    rows = run(seeds, which, Path(__file__).parent / "results" / "wall_bias.json")
+    return summary(rows)
+
+
+def _cli() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--seeds", default="11,12,13,14")
+    ap.add_argument("--which", default="synth,indep,linear")
+    ap.add_argument("--out", default=str(Path(__file__).parent / "results" / "wall_bias.json"))
+    a = ap.parse_args()
+    rows = run([int(s) for s in a.seeds.split(",")], a.which, Path(a.out))
+    print(summary(rows))
 
 
 if __name__ == "__main__":
-    main()
+    _cli()

@@ -59,11 +59,15 @@ def test_rough_profile_accuracy(rough) -> None:
 
 
 def test_calibration_from_wall(rough, offcentre_cw) -> None:
-    # measured: centre within 0.09 px; scale 0.17-0.20 % small: where grains touch the wall
-    # their blurred edges spill over it, which moves the traced edge out by ~0.3 px here (a
-    # fixed number of px, so 0.04 % at 1000 px, see the benchmark)
+    # measured: centre within 0.26 px (3.6 px beads: the lamp's shading of the beads against
+    # the wall moves it, and its stated error says so, 0.15-0.16 px per component here: within
+    # three of them); scale +0.01 to -0.18 % (the step reads the wall up to ~0.3 px out on
+    # such beads, bench_wall_bias.py; 0.17-0.20 % small before data_synthetic stopped hiding
+    # the wall under the beads' blurred edges)
     for ds, truth in [*rough, offcentre_cw]:
         ev = evaluate(ds, truth)
+        axis_err = ds.attrs["calibration_axis_err_px"]
+        assert abs(ev["dcx"]) < 3 * axis_err and abs(ev["dcy"]) < 3 * axis_err
         assert abs(ev["dcx"]) < 0.3 and abs(ev["dcy"]) < 0.3
         assert abs(ev["dscale"]) < 0.004
         assert ds.attrs["center_source"] in ("wall", "wall+flow")

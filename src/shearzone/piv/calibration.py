@@ -39,10 +39,11 @@ from .wall_texture import texture_circle, texture_disk, texture_edge, texture_ma
 #: Largest bias of :func:`~shearzone.piv.wall_edge.step_edge`'s radius measured (px), a bound:
 #: ``bench/bench_wall_bias.py`` (136 cases, held-out seeds 11-14, 2026-12-18) -0.10 to +0.26 on
 #: ``shearzone.data_synthetic`` (3-12 px beads, 400-1000 px frames; outwards on beads of
-#: 3.6-5 px, whose dark limbs and gaps against the wall make the step's inner level highest
-#: right at the edge), +0.09 to +0.24 on its scene through a linear camera, -0.15 to +0.12 on
-#: ``tests/independent_footage`` (bright and grain-grey walls, 3.6-10 px grains); within 0.16
-#: on three photographs cut by bright, dark and grain-grey walls at 500 and 1000 px (issue 9).
+#: 3.6-5 px: their dark limbs and gaps against the wall raise the step's level in its last
+#: pixel inside, above the level fitted further in, likely), +0.09 to +0.24 on its scene
+#: through a linear camera, -0.15 to +0.12 on ``tests/independent_footage`` (bright and
+#: grain-grey walls, 3.6-10 px grains); within 0.16 on three photographs cut by bright, dark
+#: and grain-grey walls at 500 and 1000 px (issue 9).
 #: (Up to +0.58 on data_synthetic before its renderer stopped hiding the wall under the beads'
 #: blurred edges.)
 STEP_EDGE_BIAS_PX = 0.5

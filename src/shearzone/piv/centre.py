@@ -17,8 +17,10 @@ scatter give the offset and its error.
 Limitation, measured on synthetic footage: grains lit from one side carry highlights that stay
 towards the lamp while the grains move, so the texture of each grain is displaced slightly off
 its centre; that alone makes a first harmonic equivalent to an axis offset of a fraction of a
-pixel (0.17-0.25 px on 400 px frames of ``shearzone.data_synthetic``), while the wall fit is
-good to a few hundredths of a pixel. The flow therefore only corrects gross errors: the axis
+pixel (0.17-0.25 px on 400 px frames of ``shearzone.data_synthetic``), about as much as the
+wall's centre is off (0.05-0.3 px, from the same lamp's shading of the beads against the wall;
+its stated error is :func:`~shearzone.piv.calibration.wall_center_error`). The flow therefore
+only corrects gross errors: the axis
 is moved when the flow's offset exceeds `min_offset_px` (default 1.5 px) and is well measured;
 smaller offsets are reported in the output (``center_check_offset_px_*``) and not applied.
 Measured: an axis 3 px off is brought back to within 0.13 px (``tests/test_piv_centre.py``).

@@ -43,8 +43,8 @@ def _calibration_frames(frames: FrameSequence, n: int = 5) -> np.ndarray:
 
 #: Bias of the wall's traced edge (px) when the method that found it does not say
 #: (:data:`~shearzone.piv.calibration.STEP_EDGE_BIAS_PX`, ``RAY_EDGE_BIAS_PX``): grains touching
-#: the wall spill their blurred edges over it (measured 0.3 px outwards on
-#: shearzone.data_synthetic at 400 px; 0.5 px on a real gravel photograph at 1000 px, issue 9).
+#: the wall move it (measured up to 0.26 px outwards on shearzone.data_synthetic at 400-600 px,
+#: ``bench/bench_wall_bias.py``; 0.5 px on a real gravel photograph at 1000 px, issue 9).
 WALL_EDGE_BIAS_PX = 0.4
 #: Systematic of the flow's axis (px): lamp-facing highlights (0.17-0.25 px measured, centre.py).
 FLOW_AXIS_BIAS_PX = 0.25
