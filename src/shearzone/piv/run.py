@@ -47,8 +47,8 @@ def _calibration_frames(frames: FrameSequence, n: int = 5) -> np.ndarray:
 
 #: Bias of the wall's traced edge (px) when the method that found it does not say
 #: (:data:`~shearzone.piv.calibration.STEP_EDGE_BIAS_PX`, ``RAY_EDGE_BIAS_PX``): grains touching
-#: the wall spill their blurred edges over it (measured 0.3 px outwards on
-#: shearzone.data_synthetic at 400 px; 0.5 px on a real gravel photograph at 1000 px, issue 9).
+#: the wall move it (measured up to 0.26 px outwards on shearzone.data_synthetic at 400-600 px,
+#: ``bench/bench_wall_bias.py``; 0.5 px on a real gravel photograph at 1000 px, issue 9).
 WALL_EDGE_BIAS_PX = 0.4
 #: Systematic of the flow's axis (px): lamp-facing highlights (0.17-0.25 px measured, centre.py).
 FLOW_AXIS_BIAS_PX = 0.25
@@ -102,7 +102,9 @@ def _calibration_errors(
     if cal.center_source.endswith("+flow"):
         axis = float(np.hypot(centre.get("center_check_err_px", 0.0), FLOW_AXIS_BIAS_PX))
     elif cal.center_source == "wall" and cal.n_edge_points > 0:
-        axis = cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points / 2)
+        axis = cal.wall_center_err_px
+        if not np.isfinite(axis):
+            axis = cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points / 2)
     # a given axis the flow did not move is taken as given: the flow's own offset there (its
     # lamp-facing systematic) is no evidence against it
     return float(scale), float(axis)
