@@ -31,3 +31,15 @@ def test_batched_step_fit_matches_least_squares(rng: np.random.Generator) -> Non
     ref = np.array([wall_edge._fit_step(x, row, 270.0)[:2] for row in y])
     assert np.max(np.abs(r_b - ref[:, 0])) < 1e-4
     assert np.max(np.abs(s_b - ref[:, 1])) < 1e-4
+
+
+def test_nanmedian_columns_is_numpys(rng: np.random.Generator) -> None:
+    # the one-sort column median of the texture profile against numpy's (which loops in
+    # Python over columns longer than 600): the same values, bit for bit
+    from shearzone.piv._circle import nanmedian_columns
+
+    for shape in [(720, 40), (801, 3), (6, 5), (1, 4)]:
+        x = rng.random(shape)
+        x[rng.random(shape) < 0.3] = np.nan
+        x[0] = rng.random(shape[1])  # every column holds a finite value
+        np.testing.assert_array_equal(nanmedian_columns(x), np.nanmedian(x, axis=0))

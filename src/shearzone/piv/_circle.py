@@ -98,3 +98,17 @@ def residual_rms(x: np.ndarray, y: np.ndarray, cx: float, cy: float, r: float, k
     """RMS distance of the kept points from the circle (px)."""
     d = np.hypot(x - cx, y - cy) - r
     return float(np.sqrt(np.mean(d[keep] ** 2)))
+
+
+def nanmedian_columns(x: np.ndarray) -> np.ndarray:
+    """``np.nanmedian(x, axis=0)`` of a 2-D array with at least one finite value a column.
+
+    The same values (the middle one, or the mean of the two middle ones, of each column's
+    finite values), by one sort of the whole array: numpy falls back to a Python loop over the
+    columns when they are longer than 600 (720 rays: 0.19 s of a 1000 px wall search).
+    """
+    s = np.sort(x, axis=0)  # NaN sort last
+    n = np.sum(~np.isnan(x), axis=0)
+    lo = np.take_along_axis(s, ((n - 1) // 2)[None, :], axis=0)[0]
+    hi = np.take_along_axis(s, (n // 2)[None, :], axis=0)[0]
+    return (lo + hi) / 2

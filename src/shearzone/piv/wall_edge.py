@@ -219,9 +219,10 @@ def _fit_steps(x: np.ndarray, y: np.ndarray, r0: float) -> tuple[np.ndarray, np.
     # 60 steps: a few slow sectors take longer, but the circle then moves by 2e-4 px at most
     # against 200 steps (demo footage; 30 steps: 6e-3 px)
     for _ in range(60):
-        a = np.einsum("nmi,nmj->nij", jac, jac)
-        g = np.einsum("nmi,nm->ni", jac, res)
-        d = np.maximum(np.einsum("nii->ni", a), 1e-300)
+        jt = jac.transpose(0, 2, 1)
+        a = jt @ jac  # batched J^T J (matmul: ten times np.einsum's speed here)
+        g = (jt @ res[..., None])[..., 0]
+        d = np.maximum(np.diagonal(a, axis1=1, axis2=2), 1e-300)
         step = -np.linalg.solve(a + lam[:, None, None] * d[:, :, None] * np.eye(5), g[..., None])
         trial = np.clip(p + step[..., 0], lb, ub)
         f_t, jac_t = _step_terms(trial, x)

@@ -17,7 +17,16 @@ import numpy as np
 
 from shearzone.errors import CalibrationError
 
-from ._circle import HINT, fit_circle, half_way, in_frame, outline_circle, ray_points, sample_rays
+from ._circle import (
+    HINT,
+    fit_circle,
+    half_way,
+    in_frame,
+    nanmedian_columns,
+    outline_circle,
+    ray_points,
+    sample_rays,
+)
 
 __all__ = [
     "TEXTURE_SEPARATION_MIN",
@@ -76,7 +85,7 @@ def _texture_profile(tex: np.ndarray, cx: float, cy: float, r_max: float, step: 
     n_in = inside.sum(axis=0)
     med = np.full(len(rho), np.nan)
     some = n_in > 0
-    med[some] = np.nanmedian(prof[:, some], axis=0)
+    med[some] = nanmedian_columns(prof[:, some])
     return rho, med
 
 
