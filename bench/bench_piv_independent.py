@@ -8,7 +8,7 @@ of those rings (of the ones inside the frame); omega0 relative error (%); axis e
 error (%) when auto-calibrated; ``z_rms`` = RMS of (measured - true) / omega_err over the valid
 rings (about 1 when omega_err is honest); the run time; and the outcome:
 
-- ``PASS``: within the reference target (piv.md) and omega_err honest (z_rms <= 3);
+- ``PASS``: within the reference target (docs/piv.md) and omega_err honest (z_rms <= 3);
 - ``FAIL (flagged)``: outside the target, but omega_err covers it (z_rms <= 3) or rings invalid;
 - ``QUIET FAIL``: wrong numbers with valid=1 and small omega_err (z_rms > 3) -- the worst;
 - ``OK (refused)`` / ``LOUD FAIL``: an exception where one is expected / where it is not.

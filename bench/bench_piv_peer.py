@@ -10,7 +10,7 @@ peer that is not installed is skipped. Each case is one synthetic frame folder f
   what trackpy's stride does), timed as the median of repeats;
 - OpenPIV: single-pass FFT window correlation and multi-pass window deformation, at settings from
   fast to best, on a few frame pairs at each lag (chosen so the true motion at R_s is about each
-  of ``TARGET_PX_AT_RS`` px, inside the 1-10 px of ``spec/piv.md``), timed as the median time of
+  of ``TARGET_PX_AT_RS`` px, inside the 1-10 px of ``docs/piv.md``), timed as the median time of
   a pair times the pairs; vectors binned in the rings of our ``piv.nc``, omega0 the rigid
   rotation of the vectors within 5 mm (``omega0_mean_rel_error``: the plain mean instead);
 - trackpy: locate, link, each bead's angular velocity about the known axis, ring means, on
@@ -62,7 +62,7 @@ from shearzone.piv import FrameSequence, run_piv
 
 ROUGH = ErfProfile(R_s_mm=60.0, delta_mm=8.0)
 SMOOTH = ErfProfile(R_s_mm=60.0, delta_mm=8.0, amplitude=0.03)
-TARGET_PX_AT_RS = (3.0, 8.0)  # true displacements at R_s of OpenPIV's pairs (px), 1-10 as piv.md
+TARGET_PX_AT_RS = (3.0, 8.0)  # true motion at R_s of OpenPIV's pairs (px): 1-10, docs/piv.md
 OMEGA0_RADIUS_MM = 5.0
 TRACK_FRAMES = (5, 10, 20)  # frames trackpy tracks (about 1.6 s each at 1000 x 1000 px here)
 

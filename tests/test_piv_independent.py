@@ -51,7 +51,7 @@ def test_rough_bottom_given_calibration(rough):
     # every ring inside the frame holds hundreds of grains with sharp texture: all must be valid
     assert valid[sel].mean() >= 0.95
     # at 5 px grains the shear zone (delta 8 mm = 20 px) is sampled by few grains per ring;
-    # grain sampling gives ~1e-3 per ring there (piv.md target at 10 px/mm: 1.5e-3); 4e-3 is
+    # grain sampling gives ~1e-3 per ring there (docs/piv.md target at 10 px/mm: 1.5e-3); 4e-3 is
     # a generous bound for 2.5 px/mm that a correct ring correlation stays well under
     rms = float(np.sqrt(np.mean(err[sel & valid] ** 2)))
     assert rms < 4e-3, rms
@@ -69,8 +69,8 @@ def test_rough_bottom_auto_calibration_bright_wall(rough):
     ds = _run(folder, truth, given=False)
     cx, cy = truth.center_px
     # the wall edge is traced on ~1440 rays: a correct fit finds the axis to a fraction of a
-    # pixel (piv.md target 0.5 px) and R to 0.1 % (piv.md); at 250 px radius that is 0.25 px,
-    # so the scale is allowed 0.2 %
+    # pixel (docs/piv.md target 0.5 px) and R to 0.1 % (docs/piv.md); at 250 px radius that is
+    # 0.25 px, so the scale is allowed 0.2 %
     assert np.hypot(ds.attrs["center_px_x"] - cx, ds.attrs["center_px_y"] - cy) < 0.5
     assert abs(ds.attrs["mm_per_px"] / truth.mm_per_px - 1) < 2e-3
 
@@ -94,7 +94,7 @@ def test_still_frames_read_zero(tmp_path):
     _r, sel, valid, err = _errors(ds, truth)
     ok = sel & valid
     assert valid[sel].mean() >= 0.95
-    # still grains: only noise moves; piv.md asks RMS <= 1e-4 (on larger frames); with 5 px
+    # still grains: only noise moves; docs/piv.md asks RMS <= 1e-4 (on larger frames); with 5 px
     # grains and 20 frames 5e-4 is the bound for a correct method
     assert float(np.sqrt(np.mean(err[ok] ** 2))) < 5e-4
     # and the reported error must cover it: no ring more than 5 sigma from zero

@@ -1,6 +1,6 @@
 """From grey frames to omega(r) and omega0: the stages of the measurement, in order.
 
-:func:`measure_profile` reads as the data flows (spec: piv.md; paper: "the average angular
+:func:`measure_profile` reads as the data flows (docs/piv.md; paper: "the average angular
 cross-correlation function is determined in terms of r for temporally separated frames"):
 
 1. polar grid about the given axis (:func:`~shearzone.piv.polar.polar_grid`);
