@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
 
 import independent_footage as F
 import peer_methods as pm
+from bench_piv_peer import stride_for_motion
 from bench_stability import MM_PER_PX, Point, render
 
 from shearzone.piv import FrameSequence, run_piv
@@ -144,9 +145,7 @@ def one(
         k = min(8, n)
         rr = np.linspace(0, 100, 1001)
         px = abs(om) * np.abs(fn(rr)) * rr
-        ppf = float(px.max()) / mmpp / fps
-        safe = max(1, int(0.25 * grain_px / ppf))
-        stride = int(min(safe, max(1, (n - 1) // (k - 1))))
+        stride = stride_for_motion(float(px.max()) / mmpp / fps, grain_px, n, k)
         t0 = time.perf_counter()
         out = pm.trackpy_profile(
             [seq[i] for i in range(0, n, stride)][:k],

@@ -103,16 +103,22 @@ def have(module: str) -> bool:
     return True
 
 
-def track_stride(truth: xr.Dataset, n_frames: int, k: int) -> int:
+def stride_for_motion(px_per_frame: float, grain_px: float, n_frames: int, k: int) -> int:
     """Camera frames between the `k` tracked frames: spread over the footage, but never more
-    than a quarter grain of true motion per step anywhere (linking stays unambiguous)."""
+    than a quarter grain of true motion per step anywhere (linking stays unambiguous), for the
+    fastest true motion `px_per_frame` (px a frame) and grains of `grain_px`."""
+    safe = max(1, int(0.25 * grain_px / px_per_frame)) if px_per_frame > 0 else n_frames
+    spread = max(1, (n_frames - 1) // max(1, k - 1))
+    return int(min(safe, spread))
+
+
+def track_stride(truth: xr.Dataset, n_frames: int, k: int) -> int:
+    """:func:`stride_for_motion` of a ``truth.nc``."""
     r = truth.r.values
     px = abs(float(truth.attrs["omega_drive"])) * np.abs(truth.omega_norm.values) * r
     px_per_frame = float(px.max()) / float(truth.mm_per_px) / float(truth.attrs["fps"])
     grain_px = float(truth.attrs.get("grain_diameter_mm", 2.0)) / float(truth.mm_per_px)
-    safe = max(1, int(0.25 * grain_px / px_per_frame)) if px_per_frame > 0 else n_frames
-    spread = max(1, (n_frames - 1) // max(1, k - 1))
-    return int(min(safe, spread))
+    return stride_for_motion(px_per_frame, grain_px, n_frames, k)
 
 
 def trackpy_run(
