@@ -312,10 +312,8 @@ def polar_grid(
     ring_offset = np.concatenate([[0], np.cumsum(n_k)]).astype(np.int64)
     total = int(sample_offset[-1])
     # blank samples (outside the frame) after the last ring, so every FFT block fits
-    starts = np.array([sample_offset[g0] for g0, _ in group], dtype=np.int64)
-    end = int(
-        np.max(starts + n_rows_table[[g0 for g0, _ in group]] * n_theta[[g0 for g0, _ in group]])
-    )
+    first = np.array([g0 for g0, _ in group], dtype=np.int64)
+    end = int(np.max(sample_offset[first] + n_rows_table[first] * n_theta[first]))
     m = -(-max(end, total) // _MAP_WIDTH)
     map_x = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
     map_y = np.full(m * _MAP_WIDTH, -10.0, dtype=np.float32)
