@@ -28,6 +28,7 @@ import numpy as np
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
+from .quantised import disk_quantisation_error
 from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
 from .uncertainty import combined_texture_error
@@ -184,7 +185,8 @@ class Omega0:
     omega0 : float
         Mean angular velocity within ``omega0_radius_mm`` of the axis (rad/s); NaN if not measured.
     omega0_err : float
-        Its standard error: blocks, texture and the non-rigid correction in quadrature (rad/s).
+        Its standard error: blocks, texture, the non-rigid correction and (point-sampled
+        footage) the disk's quantisation error in quadrature (rad/s).
     lag : int
         Lag of the rigid-disk peak (frames of the sequence).
     correction, correction_err : float
@@ -212,6 +214,7 @@ def measure_omega0(
     grain_diameter_mm: float,
     texture_fraction: float,
     texture_grain_mm: float | None = None,
+    quantisation_err: np.ndarray | None = None,
     params: PivParams | None = None,
 ) -> Omega0:
     """omega0 from the rigid-disk peak, corrected to the area-weighted mean of the disk.
@@ -235,6 +238,10 @@ def measure_omega0(
     texture_grain_mm : float, optional
         Grain diameter (mm) of the chord texture term (the one the measured texture scale
         implies); default `grain_diameter_mm`.
+    quantisation_err : ndarray, optional
+        Per ring, the error of point-sampled footage (rad/s,
+        :func:`~shearzone.piv.quantised.quantisation_error`); the disk's, its rings weighed as
+        in the peak, is added. None: the frames change smoothly.
     params : PivParams, optional
 
     Returns
@@ -266,5 +273,6 @@ def measure_omega0(
             texture_grain_mm=texture_grain_mm,
         )
     )
-    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2))
+    e_q = 0.0 if quantisation_err is None else disk_quantisation_error(quantisation_err, pk.kappa)
+    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)

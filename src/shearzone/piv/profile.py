@@ -34,9 +34,10 @@ from .dataset import piv_dataset
 from .grain_average import grain_average
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
+from .quantised import quantisation_error, texture_jumps
 from .rings import RingProfile, measure_rings, rotation_sense
 from .spectrum import TextureSpectrum, texture_spectrum_or_none
-from .uncertainty import ring_errors
+from .uncertainty import RingErrors, ring_errors
 
 __all__ = ["measure_profile"]
 
@@ -160,7 +161,37 @@ def measure_profile(
         texture_grain_mm=grain_px * mm_per_px,
         blur_mm=sigma * mm_per_px,
     )
-    errors = ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw)
+    # point-sampled frames (grain edges that jump between pixels) hide a shift the blocks
+    # cannot see where the texture moved a few px or less over the film (quantised.py)
+    span = (n_frames - 1) * dt
+    r_c = 0.5 * (edges[:-1] + edges[1:])
+    jumps = texture_jumps(
+        first,
+        frames[n_frames - 1],
+        center_px=center_px,
+        mm_per_px=mm_per_px,
+        r_mm=r_c,
+        omega_img=np.where(rings.valid == 1, rings.omega_img, np.nan),
+        span_s=span,
+        r_max_mm=r_max,
+    )
+    attrs["texture_jump_fraction"] = float(jumps.fraction)
+    attrs["texture_point_sampled"] = int(jumps.point_sampled)
+    quant = None
+    if jumps.point_sampled:
+        quant = quantisation_error(
+            r_c, mm_per_px=mm_per_px, grain_px=grain_px, ring_width_mm=p.ring_width_mm, span_s=span
+        )
+        warnings.warn(
+            f"the frames change in jumps ({jumps.n_jumps} of {jumps.n_checked} pixels where the "
+            "texture moved 0.05-0.5 px): point-sampled grain edges; omega_err carries the shift "
+            "they hide, large where the texture moved only a few px over the film (a longer film "
+            "or a lens slightly out of focus makes it smaller)",
+            stacklevel=2,
+        )
+    errors = _with_quantisation(
+        ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw), quant
+    )
     # omega0's non-rigid correction fits the rings as independent: it gets them unaveraged
     omega_rings, errors_rings = omega, errors
     kernel_mm = 0.0
@@ -170,7 +201,9 @@ def measure_profile(
         )
         if ga.kernel_mm > 0:
             omega, kernel_mm = ga.omega, ga.kernel_mm
-            errors = ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw)
+            errors = _with_quantisation(
+                ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw), quant
+            )
     attrs["grain_average_mm"] = float(kernel_mm)
     om0 = measure_omega0(
         acc,
@@ -183,6 +216,7 @@ def measure_profile(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
         texture_grain_mm=grain_px * mm_per_px,
+        quantisation_err=quant,
         params=p,
     )
     return piv_dataset(
@@ -201,6 +235,19 @@ def measure_profile(
         frame_step=frame_step,
         params=p,
         attrs=attrs,
+    )
+
+
+def _with_quantisation(errors: RingErrors, quant: np.ndarray | None) -> RingErrors:
+    """`errors` with the point-sampling error `quant` (rad/s per ring) in its texture term."""
+    if quant is None:
+        return errors
+    return RingErrors(
+        errors.blocks,
+        errors.grains,
+        np.hypot(errors.texture, quant),
+        errors.calibration,
+        np.hypot(errors.total, quant),
     )
 
 

@@ -1,0 +1,126 @@
+"""Point-sampled footage: the jump check, and honest errors where the texture hardly moved.
+
+A camera that samples hard-edged grains at pixel centres records an edge only as the pixel
+centre it crossed, so a sub-pixel shift is known only through the few edges that crossed one
+(``shearzone.piv.quantised``). The unit tests draw discs at exact sub-pixel positions, sampled
+at points and over the pixel's area; the slow tests measure point-sampled footage of
+``shearzone.data_synthetic`` on a smooth bottom (the texture moves under 1 px in the film).
+"""
+
+from __future__ import annotations
+
+import warnings
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+from test_piv_helpers import evaluate
+
+from shearzone.data_synthetic import Camera, ErfProfile, Look, synthesize
+from shearzone.piv import run_piv
+from shearzone.piv.quantised import quantisation_error, texture_jumps
+
+SIZE = 240
+CENTER = (119.6, 120.3)
+
+
+def _discs(rng: np.random.Generator, n: int = 900) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Disc centres (polar, px) and grey levels of a random texture about CENTER."""
+    r = np.sqrt(rng.uniform(4.0**2, 110.0**2, n))
+    phi = rng.uniform(0, 2 * np.pi, n)
+    level = rng.uniform(60, 200, n)
+    return r, phi, level
+
+
+def _render(r, phi, level, turn_rad: float, *, supersample: int, radius_px: float = 2.2):
+    """Hard-edged discs, turned rigidly by `turn_rad`, sampled at pixel centres
+    (``supersample=1``) or averaged over each pixel's area (``supersample`` points a side)."""
+    s = supersample
+    off = (np.arange(s) + 0.5) / s - 0.5
+    yy, xx = np.mgrid[0:SIZE, 0:SIZE].astype(float)
+    img = np.zeros((SIZE, SIZE))
+    xc = CENTER[0] + r * np.cos(phi + turn_rad)
+    yc = CENTER[1] + r * np.sin(phi + turn_rad)
+    for dy in off:
+        for dx in off:
+            sub = np.full((SIZE, SIZE), 30.0)
+            for x0, y0, g in zip(xc, yc, level, strict=True):
+                i0, i1 = int(max(y0 - 4, 0)), int(min(y0 + 5, SIZE))
+                j0, j1 = int(max(x0 - 4, 0)), int(min(x0 + 5, SIZE))
+                d2 = (xx[i0:i1, j0:j1] + dx - x0) ** 2 + (yy[i0:i1, j0:j1] + dy - y0) ** 2
+                patch = sub[i0:i1, j0:j1]
+                patch[d2 <= radius_px**2] = g
+            img += sub
+    return (img / s**2).astype(np.float32)
+
+
+@pytest.mark.parametrize("supersample, expected", [(1, True), (4, False)])
+def test_jumps_tell_point_sampling_from_area_sampling(rng, supersample, expected) -> None:
+    r, phi, level = _discs(rng)
+    turn = 0.003  # rad: 0.012 px at r = 4 px to 0.33 px at 110 px, all inside the check's window
+    a = _render(r, phi, level, 0.0, supersample=supersample)
+    b = _render(r, phi, level, turn, supersample=supersample)
+    noise = np.random.default_rng(1)
+    a = a + noise.normal(0, 1.0, a.shape).astype(np.float32)
+    b = b + noise.normal(0, 1.0, b.shape).astype(np.float32)
+    rings = np.arange(0.5, 110)
+    got = texture_jumps(
+        a,
+        b,
+        center_px=CENTER,
+        mm_per_px=1.0,
+        r_mm=rings,
+        omega_img=np.full(rings.shape, turn),
+        span_s=1.0,
+        r_max_mm=110.0,
+    )
+    assert got.n_checked > 10_000
+    assert got.point_sampled is expected
+    if not expected:
+        # area sampling moves every edge pixel smoothly: not one jump beyond the bound
+        assert got.n_jumps == 0
+
+
+def test_quantisation_error_is_the_binomial_bound() -> None:
+    # 0.5 / sqrt(N) px over the film: N = 2 (2 pi r / d) edges for rings narrower than a grain;
+    # at r = 100 px, d = 5 px, 2 s: N = 251, 0.0316 px, 1.58e-4 rad/s
+    err = quantisation_error(
+        np.array([100.0]), mm_per_px=1.0, grain_px=5.0, ring_width_mm=1.0, span_s=2.0
+    )
+    assert err[0] == pytest.approx(0.5 / np.sqrt(4 * np.pi * 20) / 200.0, rel=1e-12)
+    # rings wider than a grain hold more rows of grains
+    wide = quantisation_error(
+        np.array([100.0]), mm_per_px=1.0, grain_px=5.0, ring_width_mm=20.0, span_s=2.0
+    )
+    assert wide[0] == pytest.approx(err[0] / 2.0, rel=1e-12)
+
+
+SMOOTH = ErfProfile(R_s_mm=30.0, delta_mm=15.0, amplitude=0.03)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("sharp", [True, False])
+def test_point_sampled_smooth_bottom_is_honest(tmp_path: Path, sharp: bool) -> None:
+    """Sharp grains on a smooth bottom: the texture moves under a pixel in the film. Without
+    the quantisation term omega0 read 80-180 % off at 5-8 sigma and the rings RMS z 3.7
+    (seeds 706-736); the smooth-image footage is not touched by it."""
+    out = tmp_path / "f"
+    synthesize(
+        out,
+        SMOOTH,
+        n_frames=100,
+        camera=Camera(size_px=(400, 400)),
+        look=Look(sharp=sharp),
+        seed=811,
+        progress=False,
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore" if sharp else "error")
+        ds = run_piv(out, progress=False)
+    truth = xr.open_dataset(out / "truth.nc")
+    assert ds.attrs["texture_point_sampled"] == int(sharp)
+    m = evaluate(ds, truth, lo=2.0)
+    # with honest errors: 3 sigma for omega0, and the RMS z of ~90 rings within 1.5
+    assert abs(m["omega0_z"]) < 3.0
+    assert np.sqrt(np.mean(m["z"] ** 2)) < 1.5
