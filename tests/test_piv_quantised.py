@@ -37,49 +37,77 @@ def _render(r, phi, level, turn_rad: float, *, supersample: int, radius_px: floa
     """Hard-edged discs, turned rigidly by `turn_rad`, sampled at pixel centres
     (``supersample=1``) or averaged over each pixel's area (``supersample`` points a side)."""
     s = supersample
-    off = (np.arange(s) + 0.5) / s - 0.5
-    yy, xx = np.mgrid[0:SIZE, 0:SIZE].astype(float)
-    img = np.zeros((SIZE, SIZE))
-    xc = CENTER[0] + r * np.cos(phi + turn_rad)
-    yc = CENTER[1] + r * np.sin(phi + turn_rad)
-    for dy in off:
-        for dx in off:
-            sub = np.full((SIZE, SIZE), 30.0)
-            for x0, y0, g in zip(xc, yc, level, strict=True):
-                i0, i1 = int(max(y0 - 4, 0)), int(min(y0 + 5, SIZE))
-                j0, j1 = int(max(x0 - 4, 0)), int(min(x0 + 5, SIZE))
-                d2 = (xx[i0:i1, j0:j1] + dx - x0) ** 2 + (yy[i0:i1, j0:j1] + dy - y0) ** 2
-                patch = sub[i0:i1, j0:j1]
-                patch[d2 <= radius_px**2] = g
-            img += sub
-    return (img / s**2).astype(np.float32)
+    big = np.full((SIZE * s, SIZE * s), 30.0)
+    # sample (i, j) of the fine grid sits at pixel coordinate (j + 0.5) / s - 0.5
+    xc = (CENTER[0] + r * np.cos(phi + turn_rad) + 0.5) * s - 0.5
+    yc = (CENTER[1] + r * np.sin(phi + turn_rad) + 0.5) * s - 0.5
+    rad = radius_px * s
+    for x0, y0, g in zip(xc, yc, level, strict=True):
+        i0, i1 = int(max(y0 - rad - 1, 0)), int(min(y0 + rad + 2, SIZE * s))
+        j0, j1 = int(max(x0 - rad - 1, 0)), int(min(x0 + rad + 2, SIZE * s))
+        yy, xx = np.mgrid[i0:i1, j0:j1]
+        patch = big[i0:i1, j0:j1]
+        patch[(xx - x0) ** 2 + (yy - y0) ** 2 <= rad**2] = g
+    return big.reshape(SIZE, s, SIZE, s).mean(axis=(1, 3)).astype(np.float32)
 
 
-@pytest.mark.parametrize("supersample, expected", [(1, True), (4, False)])
-def test_jumps_tell_point_sampling_from_area_sampling(rng, supersample, expected) -> None:
+def _film(rng, *, supersample: int, replace: float = 0.0, n: int = 9, turn: float = 0.002):
+    """`n` frames of the disc texture turning rigidly by `turn` rad a frame (0.03 px a frame at
+    r = 15 px to 0.22 px at 110 px), with 1 % sensor noise; `replace`: the share of discs that
+    hop to a new place nearby in each frame, up to a diameter away (grains that rearrange:
+    their pixels change either way)."""
     r, phi, level = _discs(rng)
-    turn = 0.003  # rad: 0.012 px at r = 4 px to 0.33 px at 110 px, all inside the check's window
-    a = _render(r, phi, level, 0.0, supersample=supersample)
-    b = _render(r, phi, level, turn, supersample=supersample)
     noise = np.random.default_rng(1)
-    a = a + noise.normal(0, 1.0, a.shape).astype(np.float32)
-    b = b + noise.normal(0, 1.0, b.shape).astype(np.float32)
+    out = []
+    for t in range(n):
+        if replace:
+            hop = noise.random(level.shape) < replace
+            r = np.where(hop, r + noise.uniform(-4.4, 4.4, r.shape), r)
+            phi = np.where(hop, phi + noise.uniform(-4.4, 4.4, r.shape) / r, phi)
+        img = _render(r, phi, level, turn * t, supersample=supersample)
+        out.append(img + noise.normal(0, 1.0, img.shape).astype(np.float32))
+    return out
+
+
+def _check(frames, turn: float = 0.002):
     rings = np.arange(0.5, 110)
-    got = texture_jumps(
-        a,
-        b,
+    return texture_jumps(
+        frames,
         center_px=CENTER,
         mm_per_px=1.0,
         r_mm=rings,
         omega_img=np.full(rings.shape, turn),
-        span_s=1.0,
+        dt_s=1.0,
         r_max_mm=110.0,
     )
+
+
+@pytest.mark.parametrize("supersample, expected", [(1, True), (6, False)])
+def test_jumps_tell_point_sampling_from_area_sampling(rng, supersample, expected) -> None:
+    got = _check(_film(rng, supersample=supersample))
     assert got.n_checked > 10_000
     assert got.point_sampled is expected
-    if not expected:
-        # area sampling moves every edge pixel smoothly: not one jump beyond the bound
-        assert got.n_jumps == 0
+    if expected:
+        # an edge that crossed a pixel centre changes it the way the motion moves the texture
+        assert got.agreement > 0.9
+    else:
+        # 6 x 6 samples a pixel step an edge's change in 1/36 of the step: far below a jump
+        assert got.n_jumps <= 2
+
+
+def test_jumps_of_rearranging_grains_are_not_point_sampling(rng) -> None:
+    # area-sampled discs of which 0.5 % hop every frame: many jumps (about 300), of either
+    # sense about equally (the null of the sense test: 0.5, give or take 3 binomial sigmas)
+    got = _check(_film(rng, supersample=6, replace=0.005))
+    assert got.n_jumps >= 100
+    assert abs(got.agreement - 0.5) < 3 * 0.5 / np.sqrt(got.n_jumps)
+    assert not got.point_sampled
+
+
+def test_point_sampled_grains_that_rearrange_are_found(rng) -> None:
+    # the same hops on point-sampled discs: the crossings still dominate
+    got = _check(_film(rng, supersample=1, replace=0.005))
+    assert got.point_sampled
 
 
 def test_quantisation_error_is_the_binomial_bound() -> None:

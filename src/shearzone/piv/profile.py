@@ -166,16 +166,15 @@ def measure_profile(
     span = (n_frames - 1) * dt
     r_c = 0.5 * (edges[:-1] + edges[1:])
     jumps = texture_jumps(
-        first,
-        frames[n_frames - 1],
+        frames,
         center_px=center_px,
         mm_per_px=mm_per_px,
         r_mm=r_c,
         omega_img=np.where(rings.valid == 1, rings.omega_img, np.nan),
-        span_s=span,
+        dt_s=dt,
         r_max_mm=r_max,
     )
-    attrs["texture_jump_fraction"] = float(jumps.fraction)
+    attrs["texture_jump_agreement"] = float(jumps.agreement)
     attrs["texture_point_sampled"] = int(jumps.point_sampled)
     quant = None
     if jumps.point_sampled:
@@ -184,7 +183,7 @@ def measure_profile(
         )
         warnings.warn(
             f"the frames change in jumps ({jumps.n_jumps} of {jumps.n_checked} pixels where the "
-            "texture moved 0.05-0.5 px): point-sampled grain edges; omega_err carries the shift "
+            "texture moved 0.03-0.15 px): point-sampled grain edges; omega_err carries the shift "
             "they hide, large where the texture moved only a few px over the film (a longer film "
             "or a lens slightly out of focus makes it smaller)",
             stacklevel=2,

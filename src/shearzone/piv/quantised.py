@@ -29,20 +29,18 @@ import numpy as np
 
 __all__ = ["TextureJumps", "disk_quantisation_error", "quantisation_error", "texture_jumps"]
 
-#: Shift between the two frames (px) of the pixels the jump check looks at: above, a jump is
-#: too rare to count; below, smooth motion changes a pixel by less than its gradient.
-MIN_SHIFT_PX, MAX_SHIFT_PX = 0.05, 0.5
-#: A jump: a change beyond this many noise sigmas plus ``SMOOTH_MARGIN`` times what the shift
-#: can do to a smooth image (shift times the largest gradient of the 3 x 3 neighbourhood).
-JUMP_SIGMA, SMOOTH_MARGIN = 6.0, 1.5
-#: ... and at most ``STEP`` times that gradient: a whole pixel's step across an edge.
-STEP = 2.5
-#: Point-sampled when at least this many pixels, and this share of those checked, jump. Smooth
-#: footage gives none: 0 of 7652-23908 pixels checked on blurred (0.3-0.8 px) and unblurred
-#: area-sampled frames of both renderers; point-sampled 4 px grains 17-60 (1.0-7.8e-3).
-MIN_JUMPS, MIN_JUMP_FRACTION = 8, 3e-4
-#: ... and most of the jumps are single pixels (isolated in their 3 x 3 neighbourhood).
-MIN_ISOLATED = 0.6
+#: Shift (px) between the two frames of a pair of the pixels the jump check looks at: above,
+#: a smooth image changes by a sizeable part of an edge's step too; below, jumps are too rare.
+MIN_SHIFT_PX, MAX_SHIFT_PX = 0.03, 0.25
+#: A jump: beyond this many noise sigmas, and beyond this share of the step across the steepest
+#: edge of its 3 x 3 neighbourhood (twice its central difference). A smooth image moved by s
+#: changes by at most about 2 s of that step (0.5 here); a point-sampled edge that crossed the
+#: pixel centre changes by the whole step (about 1).
+JUMP_SIGMA, JUMP_STEP = 6.0, 0.6
+#: Point-sampled when at least this many pixels jump, and this share of them in the sense the
+#: motion moves the texture (an edge that crossed a pixel centre): noise, flicker and grains
+#: that rearrange change pixels in either sense (about half).
+MIN_JUMPS, MIN_AGREEMENT = 10, 0.8
 
 
 @dataclass(frozen=True)
@@ -52,47 +50,53 @@ class TextureJumps:
     Attributes
     ----------
     n_checked : int
-        Pixels the check looked at (those the profile moves 0.05-0.5 px between the frames).
+        Pixels looked at, over all pairs (those the profile moves 0.03-0.25 px in a pair).
     n_jumps : int
-        Of those, the pixels whose change no smooth shift explains, alone among their
-        neighbours (an edge that crossed a pixel centre).
-    fraction : float
-        ``n_jumps / n_checked`` (1); NaN when nothing was checked.
+        Of those, the pixels whose change no smooth shift explains.
+    agreement : float
+        Share of the jumps in the sense of the motion (1); NaN without jumps.
     point_sampled : bool
-        The frames change in jumps (``MIN_JUMPS`` and ``MIN_JUMP_FRACTION`` reached).
+        The frames change in jumps (``MIN_JUMPS`` jumps, ``MIN_AGREEMENT`` of them with the
+        motion).
     """
 
     n_checked: int
     n_jumps: int
-    fraction: float
+    agreement: float
     point_sampled: bool
 
 
 def texture_jumps(
-    frame_a: np.ndarray,
-    frame_b: np.ndarray,
+    frames,
     *,
     center_px: tuple[float, float],
     mm_per_px: float,
     r_mm: np.ndarray,
     omega_img: np.ndarray,
-    span_s: float,
+    dt_s: float,
     r_max_mm: float,
 ) -> TextureJumps:
-    """Do two frames `span_s` apart change in jumps where the texture moved a fraction of a px?
+    """Do the frames change in jumps where the texture moved a small fraction of a pixel?
+
+    The first and the middle frame are each paired with frames 1, 2, 4, ... later; in each pair
+    the pixels that the measured profile moves 0.03-0.25 px are looked at. A jump is a change
+    beyond the noise and beyond ``JUMP_STEP`` of the step across the nearby edge;
+    point-sampled frames have jumps, nearly all in the sense in which the motion moves the
+    texture there.
 
     Parameters
     ----------
-    frame_a, frame_b : ndarray, shape (H, W)
-        Grey frames, `frame_b` `span_s` later.
+    frames : sequence of ndarray, shape (H, W)
+        Grey frames in time order (indexable; a FrameSequence decodes the few it needs).
     center_px : (float, float)
         Axis (x, y), pixel-centre coordinates (px).
     mm_per_px : float
         Scale (mm/px).
     r_mm, omega_img : ndarray, shape (n,)
-        Ring centres (mm) and the measured angular velocity there (rad/s; NaN: not measured).
-    span_s : float
-        Time from `frame_a` to `frame_b` (s).
+        Ring centres (mm) and the measured angular velocity there (rad/s, image sense: +
+        turns with increasing image angle; NaN: not measured).
+    dt_s : float
+        Time between consecutive frames (s).
     r_max_mm : float
         Outermost radius looked at (mm).
 
@@ -100,55 +104,45 @@ def texture_jumps(
     -------
     TextureJumps
     """
-    a = np.asarray(frame_a, dtype=np.float32)
-    b = np.asarray(frame_b, dtype=np.float32)
     ok = np.isfinite(omega_img)
     none = TextureJumps(0, 0, float("nan"), False)
-    if ok.sum() < 2 or a.shape != b.shape:
+    n = len(frames)
+    if ok.sum() < 2 or n < 2:
         return none
-    h, w = a.shape
+    h, w = np.asarray(frames[0]).shape
     yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
-    r_px = np.hypot(xx - np.float32(center_px[0]), yy - np.float32(center_px[1]))
-    om = np.interp(r_px * mm_per_px, r_mm[ok], np.abs(omega_img[ok])).astype(np.float32)
-    shift = om * np.float32(span_s) * r_px
-    region = (
-        (r_px > 3.0)
-        & (r_px * mm_per_px <= r_max_mm)
-        & (shift >= MIN_SHIFT_PX)
-        & (shift <= MAX_SHIFT_PX)
-    )
-    n = int(region.sum())
-    if n < 100:
+    dx, dy = xx - np.float32(center_px[0]), yy - np.float32(center_px[1])
+    r_px = np.hypot(dx, dy)
+    om = np.interp(r_px * mm_per_px, r_mm[ok], omega_img[ok]).astype(np.float32)
+    inside = (r_px > 3.0) & (r_px * mm_per_px <= r_max_mm)
+    speed = np.abs(om) * r_px
+    checked = jumps = agree = 0
+    for base in dict.fromkeys((0, n // 2)):
+        a = np.asarray(frames[base], dtype=np.float32)
+        gx = cv2.Sobel(a, cv2.CV_32F, 1, 0, ksize=1, scale=0.5)
+        gy = cv2.Sobel(a, cv2.CV_32F, 0, 1, ksize=1, scale=0.5)
+        step = 2.0 * cv2.dilate(np.hypot(gx, gy), np.ones((3, 3), np.uint8))
+        # the smooth change's sense: b(x) = a(x - v t), v = omega (-dy, dx) (image sense)
+        rate = -om * (-dy * gx + dx * gy)
+        k = 1
+        while base + k < n:
+            t = k * dt_s
+            region = inside & (speed * t >= MIN_SHIFT_PX) & (speed * t <= MAX_SHIFT_PX)
+            if region.sum() >= 100:
+                d = np.asarray(frames[base + k], dtype=np.float32)[region] - a[region]
+                d -= np.median(d)
+                sigma = 1.4826 * float(np.median(np.abs(d)))
+                jump = (np.abs(d) > JUMP_SIGMA * sigma) & (np.abs(d) > JUMP_STEP * step[region])
+                checked += int(region.sum())
+                jumps += int(jump.sum())
+                agree += int((np.sign(d[jump]) == np.sign(rate[region][jump])).sum())
+            k *= 2
+    if checked == 0:
         return none
-    diff = b - a
-    d = diff[region]
-    med = float(np.median(d))
-    sigma = 1.4826 * float(np.median(np.abs(d - med)))
-    gx = cv2.Sobel(a, cv2.CV_32F, 1, 0, ksize=1, scale=0.5)
-    gy = cv2.Sobel(a, cv2.CV_32F, 0, 1, ksize=1, scale=0.5)
-    grad = cv2.dilate(np.hypot(gx, gy), np.ones((3, 3), np.uint8))
-    g = grad[region]
-    change = np.abs(d - med)
-    floor = JUMP_SIGMA * sigma
-    # a jump beyond what the shift does to a smooth image, but no more than a whole pixel's
-    # step across the edge there (central differences read half that step): an edge that
-    # crossed a pixel centre; a grain that rearranged changes by more, inside grains too
-    jump = (change > floor + SMOOTH_MARGIN * shift[region] * g) & (change <= floor + STEP * g)
-    # an edge moved under half a pixel crosses single pixel centres: isolated jumps; a grain
-    # that rearranged changes a patch of neighbouring pixels (measured: 29 of 29 and 40 of 41
-    # jumps isolated on point-sampled 4 px grains, 14 of 58 where grains rearranged)
-    mask = np.zeros(a.shape, np.float32)
-    mask[region] = jump
-    neighbours = cv2.boxFilter(mask, -1, (3, 3), normalize=False, borderType=cv2.BORDER_CONSTANT)
-    isolated = jump & (neighbours[region] < 1.5)
-    n_jumps = int(isolated.sum())
-    frac = n_jumps / n
-    point = (
-        n_jumps >= MIN_JUMPS
-        and frac >= MIN_JUMP_FRACTION
-        and n_jumps >= MIN_ISOLATED * max(int(jump.sum()), 1)
+    agreement = agree / jumps if jumps else float("nan")
+    return TextureJumps(
+        checked, jumps, agreement, jumps >= MIN_JUMPS and agreement >= MIN_AGREEMENT
     )
-    return TextureJumps(n, n_jumps, frac, point)
 
 
 def _edges(r_px: np.ndarray, grain_px: float, ring_width_px: float) -> np.ndarray:
