@@ -28,7 +28,7 @@ import numpy as np
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
-from .quantised import disk_quantisation_error
+from .quantised import LOCK_SHIFT_PX, disk_quantisation_error, lag_shift_px
 from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
 from .uncertainty import combined_texture_error
@@ -192,6 +192,9 @@ class Omega0:
     correction, correction_err : float
         The non-rigid correction added to the rigid-disk peak, and its error (rad/s).
     peak : DiskPeak
+    peak_locked : bool
+        Not measured (NaN) because point-sampled frames lock the disk's peak
+        (:data:`~shearzone.piv.quantised.LOCK_SHIFT_PX`).
     """
 
     omega0: float
@@ -200,6 +203,7 @@ class Omega0:
     correction: float
     correction_err: float
     peak: DiskPeak
+    peak_locked: bool = False
 
 
 def measure_omega0(
@@ -239,9 +243,10 @@ def measure_omega0(
         Grain diameter (mm) of the chord texture term (the one the measured texture scale
         implies); default `grain_diameter_mm`.
     quantisation_err : ndarray, optional
-        Per ring, the error of point-sampled footage (rad/s,
+        Per ring, the binomial error of point-sampled footage (rad/s,
         :func:`~shearzone.piv.quantised.quantisation_error`); the disk's, its rings weighed as
-        in the peak, is added. None: the frames change smoothly.
+        in the peak, is added, with the peak locking at the disk's lag
+        (:func:`~shearzone.piv.quantised.peak_lock_error`). None: the frames change smoothly.
     params : PivParams, optional
 
     Returns
@@ -273,6 +278,16 @@ def measure_omega0(
             texture_grain_mm=texture_grain_mm,
         )
     )
-    e_q = 0.0 if quantisation_err is None else disk_quantisation_error(quantisation_err, pk.kappa)
+    e_q = 0.0
+    if quantisation_err is not None:
+        # point-sampled: a disk whose texture moves under LOCK_SHIFT_PX in its lag is peak
+        # locked, pulled towards zero by a part of omega0 no error can say (measured 4-62 %
+        # low at 0.25 px): not measured. Otherwise the rings' binomial term, as in the peak.
+        shift = float(
+            lag_shift_px(pk.omega_img, r0_eff, pk.lag * dt_s, mm_per_px=acc.grid.mm_per_px)
+        )
+        if shift < LOCK_SHIFT_PX:
+            return Omega0(np.nan, np.nan, pk.lag, corr, corr_err, pk, peak_locked=True)
+        e_q = disk_quantisation_error(quantisation_err, pk.kappa)
     err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)

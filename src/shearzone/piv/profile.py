@@ -34,7 +34,7 @@ from .dataset import piv_dataset
 from .grain_average import grain_average
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
-from .quantised import quantisation_error, texture_jumps
+from .quantised import LOCK_SHIFT_PX, peak_lock_error, quantisation_error, texture_jumps
 from .rings import RingProfile, measure_rings, rotation_sense
 from .spectrum import TextureSpectrum, texture_spectrum_or_none
 from .uncertainty import RingErrors, ring_errors
@@ -176,11 +176,13 @@ def measure_profile(
     )
     attrs["texture_jump_agreement"] = float(jumps.agreement)
     attrs["texture_point_sampled"] = int(jumps.point_sampled)
-    quant = None
+    quant = binomial = None
     if jumps.point_sampled:
-        quant = quantisation_error(
+        binomial = quantisation_error(
             r_c, mm_per_px=mm_per_px, grain_px=grain_px, ring_width_mm=p.ring_width_mm, span_s=span
         )
+        lock = peak_lock_error(rings.omega_img, r_c, rings.lag * dt, mm_per_px=mm_per_px)
+        quant = np.hypot(binomial, lock)
         warnings.warn(
             f"the frames change in jumps ({jumps.n_jumps} of {jumps.n_checked} pixels where the "
             "texture moved 0.03-0.15 px): point-sampled grain edges; omega_err carries the shift "
@@ -215,9 +217,17 @@ def measure_profile(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
         texture_grain_mm=grain_px * mm_per_px,
-        quantisation_err=quant,
+        quantisation_err=binomial,
         params=p,
     )
+    attrs["omega0_peak_locked"] = int(om0.peak_locked)
+    if om0.peak_locked:
+        warnings.warn(
+            f"omega0 is not measured (NaN): in these point-sampled frames the central disk's "
+            f"texture moves under {LOCK_SHIFT_PX:g} px in its lag, where the peak locks towards "
+            "zero shift; a longer film or a lens slightly out of focus measures it",
+            stacklevel=2,
+        )
     return piv_dataset(
         edges,
         omega,

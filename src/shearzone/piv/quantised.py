@@ -27,7 +27,14 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-__all__ = ["TextureJumps", "disk_quantisation_error", "quantisation_error", "texture_jumps"]
+__all__ = [
+    "TextureJumps",
+    "disk_quantisation_error",
+    "lag_shift_px",
+    "peak_lock_error",
+    "quantisation_error",
+    "texture_jumps",
+]
 
 #: Shift (px) between the two frames of a pair of the pixels the jump check looks at: above,
 #: a smooth image changes by a sizeable part of an edge's step too; below, jumps are too rare.
@@ -41,6 +48,12 @@ JUMP_SIGMA, JUMP_STEP = 6.0, 0.6
 #: motion moves the texture (an edge that crossed a pixel centre): noise, flicker and grains
 #: that rearrange change pixels in either sense (about half).
 MIN_JUMPS, MIN_AGREEMENT = 10, 0.8
+#: Peak locking: where a pair's shift is under ``LOCK_SHIFT_PX`` the frozen pixels pull the
+#: peak towards zero shift by a part of omega up to ``LOCK_FRACTION``. Measured on
+#: point-sampled 3.6 px grains (``shearzone.data_synthetic``, sharp, seeds 706-746 and
+#: 801-806): rings at 0.2-0.4 px a lag read 11 % low on average (RMS 23 %), at 0.1-0.2 px 44 %
+#: (RMS 69 %, where the binomial term is larger still), at 0.4-0.7 px -0.5 % (RMS 5 %).
+LOCK_SHIFT_PX, LOCK_FRACTION = 0.4, 0.3
 
 
 @dataclass(frozen=True)
@@ -192,3 +205,19 @@ def disk_quantisation_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
         return 0.0
     wts = k / k.sum()
     return float(np.sqrt(np.sum((wts * np.where(np.isfinite(ring_err), ring_err, 0.0)) ** 2)))
+
+
+def lag_shift_px(omega, r_mm, lag_s, *, mm_per_px: float):
+    """How far (px) the texture at `r_mm` moves in the lag `lag_s` (s) at `omega` (rad/s);
+    0 where omega is NaN."""
+    omega = np.abs(np.nan_to_num(np.asarray(omega, dtype=float)))
+    return omega * np.asarray(lag_s, dtype=float) * np.asarray(r_mm, dtype=float) / mm_per_px
+
+
+def peak_lock_error(omega, r_mm, lag_s, *, mm_per_px: float):
+    """The peak-locking error of point-sampled footage (units of `omega`): ``LOCK_FRACTION``
+    of omega where the texture at `r_mm` moves under ``LOCK_SHIFT_PX`` in the lag `lag_s` (s),
+    else 0 (and 0 where omega is NaN)."""
+    shift = lag_shift_px(omega, r_mm, lag_s, mm_per_px=mm_per_px)
+    omega = np.abs(np.nan_to_num(np.asarray(omega, dtype=float)))
+    return np.where(shift < LOCK_SHIFT_PX, LOCK_FRACTION * omega, 0.0)
