@@ -130,9 +130,9 @@ SMOOTH = ErfProfile(R_s_mm=30.0, delta_mm=15.0, amplitude=0.03)
 @pytest.mark.slow
 @pytest.mark.parametrize("sharp", [True, False])
 def test_point_sampled_smooth_bottom_is_honest(tmp_path: Path, sharp: bool) -> None:
-    """Sharp grains on a smooth bottom: the texture moves under a pixel in the film. Without
-    the quantisation term omega0 read 80-180 % off at 5-8 sigma and the rings RMS z 3.7
-    (seeds 706-736); the smooth-image footage is not touched by it."""
+    """Sharp grains on a smooth bottom: the texture moves under 1.2 px in the film. Without the
+    point-sampling terms the rings read RMS z 3.0-3.7 and omega0 up to 13 sigma off (seeds
+    801-806); the blurred footage is not touched by them."""
     out = tmp_path / "f"
     synthesize(
         out,
@@ -143,12 +143,44 @@ def test_point_sampled_smooth_bottom_is_honest(tmp_path: Path, sharp: bool) -> N
         seed=811,
         progress=False,
     )
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore" if sharp else "error")
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
         ds = run_piv(out, progress=False)
     truth = xr.open_dataset(out / "truth.nc")
     assert ds.attrs["texture_point_sampled"] == int(sharp)
+    assert ds.attrs["rotation_sense_on_screen"] == truth.attrs["rotation_sense_on_screen"]
     m = evaluate(ds, truth, lo=2.0)
-    # with honest errors: 3 sigma for omega0, and the RMS z of ~90 rings within 1.5
-    assert abs(m["omega0_z"]) < 3.0
+    # with honest errors the RMS z of ~90 rings is near 1 (0.69-1.06 on seeds 901-906)
     assert np.sqrt(np.mean(m["z"] ** 2)) < 1.5
+    if sharp:
+        # the disk moves 0.08 px in its lag of 64 frames: peak locked, not measured, and said
+        assert np.isnan(float(ds.omega0)) and ds.attrs["omega0_peak_locked"] == 1
+        text = " ".join(str(w.message) for w in said)
+        assert "change in jumps" in text and "omega0 is not measured" in text
+    else:
+        assert abs(m["omega0_z"]) < 3.0
+        assert not said
+
+
+@pytest.mark.slow
+def test_point_sampled_long_film_measures_omega0(tmp_path: Path) -> None:
+    """120 frames of sharp grains on a rough bottom: the disk moves 2.5 px in its lag, past
+    the peak locking, and omega0 is measured (-1.2 .. +3.9 %, z -0.5 .. +1.4 on seeds
+    706-736 and 901-903)."""
+    out = tmp_path / "f"
+    synthesize(
+        out,
+        ErfProfile(R_s_mm=60.0, delta_mm=8.0),
+        n_frames=120,
+        camera=Camera(size_px=(400, 400)),
+        look=Look(sharp=True),
+        seed=812,
+        progress=False,
+    )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the jump check's
+        ds = run_piv(out, progress=False)
+    m = evaluate(ds, xr.open_dataset(out / "truth.nc"), lo=2.0)
+    assert ds.attrs["texture_point_sampled"] == 1 and ds.attrs["omega0_peak_locked"] == 0
+    assert abs(m["omega0_z"]) < 3.0
+    assert np.mean(np.abs(m["z"]) > 3) <= 0.05

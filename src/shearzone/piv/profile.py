@@ -149,8 +149,6 @@ def measure_profile(
     dt = frame_step / fps
     rings = measure_rings(acc, dt_s=dt, params=p)
     _report(rings)
-    sense = rotation_sense(rings.omega_img, rings.omega_err, rings.valid)
-    omega = sense * rings.omega_img
     err_kw = dict(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
@@ -185,11 +183,16 @@ def measure_profile(
         quant = np.hypot(binomial, lock)
         warnings.warn(
             f"the frames change in jumps ({jumps.n_jumps} of {jumps.n_checked} pixels where the "
-            "texture moved 0.03-0.15 px): point-sampled grain edges; omega_err carries the shift "
+            "texture moved 0.03-0.25 px): point-sampled grain edges; omega_err carries the shift "
             "they hide, large where the texture moved only a few px over the film (a longer film "
             "or a lens slightly out of focus makes it smaller)",
             stacklevel=2,
         )
+    # the sense is voted by the significant rings: with their point-sampling error, so that a
+    # ring near the axis whose block error is far too small cannot decide it alone
+    vote_err = rings.omega_err if quant is None else np.hypot(rings.omega_err, quant)
+    sense = rotation_sense(rings.omega_img, vote_err, rings.valid)
+    omega = sense * rings.omega_img
     errors = _with_quantisation(
         ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw), quant
     )

@@ -27,6 +27,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from .frames import frames_at
+
 __all__ = [
     "TextureJumps",
     "disk_quantisation_error",
@@ -48,6 +50,14 @@ JUMP_SIGMA, JUMP_STEP = 6.0, 0.6
 #: motion moves the texture (an edge that crossed a pixel centre): noise, flicker and grains
 #: that rearrange change pixels in either sense (about half).
 MIN_JUMPS, MIN_AGREEMENT = 10, 0.8
+#: Pixels enough to decide (the check stops there): point-sampled 3.6 px grains jump in about
+#: 5e-4 of the pixels checked, so this many show about 100 jumps.
+ENOUGH_CHECKED = 200_000
+#: The check looks within this radius of the axis (px): enough pixels, a quarter of the work
+#: of a 1000 px frame.
+CHECK_RADIUS_PX = 300.0
+#: At most this many pairs (those with the most pixels in the window).
+MAX_PAIRS = 6
 #: Peak locking: where a pair's shift is under ``LOCK_SHIFT_PX`` the frozen pixels pull the
 #: peak towards zero shift by a part of omega up to ``LOCK_FRACTION``. Measured on
 #: point-sampled 3.6 px grains (``shearzone.data_synthetic``, sharp, seeds 706-746 and
@@ -91,11 +101,12 @@ def texture_jumps(
 ) -> TextureJumps:
     """Do the frames change in jumps where the texture moved a small fraction of a pixel?
 
-    The first and the middle frame are each paired with frames 1, 2, 4, ... later; in each pair
-    the pixels that the measured profile moves 0.03-0.25 px are looked at. A jump is a change
-    beyond the noise and beyond ``JUMP_STEP`` of the step across the nearby edge;
-    point-sampled frames have jumps, nearly all in the sense in which the motion moves the
-    texture there.
+    The first and the middle frame are each paired with frames 1, 2, 4, ... later (at most
+    ``MAX_PAIRS`` pairs, those with the most pixels to look at); in each pair the pixels within
+    ``CHECK_RADIUS_PX`` of the axis that the measured profile moves 0.03-0.25 px are looked
+    at. A jump is a change beyond the noise and beyond ``JUMP_STEP`` of the step across the
+    nearby edge; point-sampled frames have jumps, nearly all in the sense in which the motion
+    moves the texture there.
 
     Parameters
     ----------
@@ -123,33 +134,57 @@ def texture_jumps(
     if ok.sum() < 2 or n < 2:
         return none
     h, w = np.asarray(frames[0]).shape
-    yy, xx = np.mgrid[0:h, 0:w].astype(np.float32)
+    reach = min(r_max_mm / mm_per_px, CHECK_RADIUS_PX)
+    x0, x1 = max(int(center_px[0] - reach), 0), min(int(center_px[0] + reach) + 2, w)
+    y0, y1 = max(int(center_px[1] - reach), 0), min(int(center_px[1] + reach) + 2, h)
+    if x1 - x0 < 8 or y1 - y0 < 8:
+        return none
+    yy, xx = np.mgrid[y0:y1, x0:x1].astype(np.float32)
     dx, dy = xx - np.float32(center_px[0]), yy - np.float32(center_px[1])
     r_px = np.hypot(dx, dy)
     om = np.interp(r_px * mm_per_px, r_mm[ok], omega_img[ok]).astype(np.float32)
-    inside = (r_px > 3.0) & (r_px * mm_per_px <= r_max_mm)
+    inside = (r_px > 3.0) & (r_px <= reach)
     speed = np.abs(om) * r_px
-    checked = jumps = agree = 0
+    # the pairs: the first and the middle frame, each with frames 1, 2, 4, ... later; those with
+    # the most pixels in the window first, until enough are planned (the frames they need are
+    # then decoded at once, in parallel threads for a FrameSequence)
+    plan = []
     for base in dict.fromkeys((0, n // 2)):
-        a = np.asarray(frames[base], dtype=np.float32)
+        k = 1
+        while base + k < n:
+            t = k * dt_s
+            size = int((inside & (speed * t >= MIN_SHIFT_PX) & (speed * t <= MAX_SHIFT_PX)).sum())
+            if size >= 100:
+                plan.append((size, base, k))
+            k *= 2
+    plan.sort(reverse=True)
+    cum = np.cumsum([size for size, _, _ in plan])
+    plan = plan[: min(MAX_PAIRS, int(np.searchsorted(cum, ENOUGH_CHECKED)) + 1)]
+    if not plan:
+        return none
+    need = sorted({i for _, base, k in plan for i in (base, base + k)})
+    got = dict(zip(need, frames_at(frames, need), strict=True))
+    checked = jumps = agree = 0
+    for base in sorted({base for _, base, _ in plan}):
+        a = np.asarray(got[base], dtype=np.float32)[y0:y1, x0:x1]
         gx = cv2.Sobel(a, cv2.CV_32F, 1, 0, ksize=1, scale=0.5)
         gy = cv2.Sobel(a, cv2.CV_32F, 0, 1, ksize=1, scale=0.5)
         step = 2.0 * cv2.dilate(np.hypot(gx, gy), np.ones((3, 3), np.uint8))
         # the smooth change's sense: b(x) = a(x - v t), v = omega (-dy, dx) (image sense)
         rate = -om * (-dy * gx + dx * gy)
-        k = 1
-        while base + k < n:
+        for _, b0, k in plan:
+            if b0 != base:
+                continue
             t = k * dt_s
             region = inside & (speed * t >= MIN_SHIFT_PX) & (speed * t <= MAX_SHIFT_PX)
-            if region.sum() >= 100:
-                d = np.asarray(frames[base + k], dtype=np.float32)[region] - a[region]
-                d -= np.median(d)
-                sigma = 1.4826 * float(np.median(np.abs(d)))
-                jump = (np.abs(d) > JUMP_SIGMA * sigma) & (np.abs(d) > JUMP_STEP * step[region])
-                checked += int(region.sum())
-                jumps += int(jump.sum())
-                agree += int((np.sign(d[jump]) == np.sign(rate[region][jump])).sum())
-            k *= 2
+            b = np.asarray(got[base + k], dtype=np.float32)[y0:y1, x0:x1]
+            d = b[region] - a[region]
+            d -= np.median(d)
+            sigma = 1.4826 * float(np.median(np.abs(d)))
+            jump = (np.abs(d) > JUMP_SIGMA * sigma) & (np.abs(d) > JUMP_STEP * step[region])
+            checked += int(region.sum())
+            jumps += int(jump.sum())
+            agree += int((np.sign(d[jump]) == np.sign(rate[region][jump])).sum())
     if checked == 0:
         return none
     agreement = agree / jumps if jumps else float("nan")
