@@ -199,6 +199,8 @@ class FrameSequence:
         self._kept: dict[int, np.ndarray] = {}
         self._keep_bytes = 0
         self._keep_lock = threading.Lock()
+        # frames the measurement's pass keeps for a later look (retain), within that budget
+        self._retain: frozenset[int] = frozenset()
 
     def __len__(self) -> int:
         return len(self._indices)
@@ -248,6 +250,21 @@ class FrameSequence:
         """
         with self._keep_lock:
             self._keep_bytes = max(0, int(max_bytes)) - sum(a.nbytes for a in self._kept.values())
+
+    def retain(self, indices: Iterable[int]) -> None:
+        """Keep frames `indices` decoded when the measurement's pass (:meth:`iter_frames`)
+        reads them, instead of letting them go, for a look after it (by indexing or
+        :meth:`read_frames`) that then decodes nothing; within the budget of
+        :meth:`keep_decoded` (none without it). :meth:`release` lets them go."""
+        self._retain = frozenset(int(i) for i in indices)
+
+    def release(self) -> None:
+        """Let the frames of :meth:`retain` go."""
+        with self._keep_lock:
+            for i in self._retain:
+                kept = self._kept.pop(i, None)
+                self._keep_bytes += 0 if kept is None else kept.nbytes
+            self._retain = frozenset()
 
     def _counts(self, i: int, keep: bool) -> np.ndarray:
         """Frame `i`'s grey counts: the kept copy (given up when not `keep`), or decoded."""
@@ -343,7 +360,7 @@ class FrameSequence:
         """Frame `i` for the measurement's pass: a kept frame is taken (and let go)."""
         if i == 0:  # frame 0 is kept as float32 (its counts, exactly)
             return self._first
-        img = self._counts(i, keep=False)
+        img = self._counts(i, keep=i in self._retain)
         return img if counts else np.array(img, dtype=np.float32)
 
     def _load(

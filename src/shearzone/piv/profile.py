@@ -34,7 +34,13 @@ from .dataset import piv_dataset
 from .grain_average import grain_average
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
-from .quantised import LOCK_SHIFT_PX, peak_lock_error, quantisation_error, texture_jumps
+from .quantised import (
+    LOCK_SHIFT_PX,
+    candidate_frames,
+    peak_lock_error,
+    quantisation_error,
+    texture_jumps,
+)
 from .rings import RingProfile, measure_rings, rotation_sense
 from .spectrum import TextureSpectrum, texture_spectrum_or_none
 from .uncertainty import RingErrors, ring_errors
@@ -144,6 +150,9 @@ def measure_profile(
         it = frames.iter_frames(transform=FrameSpectra(grid), counts=True)
     else:
         it = iter(frames)
+    if threaded and hasattr(frames, "retain"):
+        # the frames the jump check looks at after the pass: kept as the pass decodes them
+        frames.retain(candidate_frames(n_frames))
     with single_threaded(), Progress(n_frames, "piv", enabled=progress) as bar:
         acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar, spectra=threaded)
     dt = frame_step / fps
@@ -172,6 +181,8 @@ def measure_profile(
         dt_s=dt,
         r_max_mm=r_max,
     )
+    if hasattr(frames, "release"):
+        frames.release()
     attrs["texture_jump_agreement"] = float(jumps.agreement)
     attrs["texture_point_sampled"] = int(jumps.point_sampled)
     quant = binomial = None

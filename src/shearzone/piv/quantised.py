@@ -31,6 +31,7 @@ from .frames import frames_at
 
 __all__ = [
     "TextureJumps",
+    "candidate_frames",
     "disk_quantisation_error",
     "lag_shift_px",
     "peak_lock_error",
@@ -87,6 +88,19 @@ class TextureJumps:
     n_jumps: int
     agreement: float
     point_sampled: bool
+
+
+def candidate_frames(n_frames: int) -> list[int]:
+    """The frames :func:`texture_jumps` may look at in a film of `n_frames`: the first and the
+    middle one, and those 1, 2, 4, ... after each."""
+    out = set()
+    for base in (0, n_frames // 2):
+        out.add(base)
+        k = 1
+        while base + k < n_frames:
+            out.add(base + k)
+            k *= 2
+    return sorted(out)
 
 
 def texture_jumps(
