@@ -63,7 +63,7 @@ def _check_attribute(ds: xr.Dataset, a: Attribute, where: str) -> None:
     v = _number(value)
     if v is None:
         raise ContractError(f"{where}: attribute {a.name} must be a number, got {value!r}")
-    if a.rule == "positive_or_nan" and math.isnan(v):
+    if a.rule in ("positive_or_nan", "nonneg_or_nan") and math.isnan(v):
         return
     if not math.isfinite(v):
         raise ContractError(f"{where}: attribute {a.name} must be finite, got {v}")
@@ -71,6 +71,7 @@ def _check_attribute(ds: xr.Dataset, a: Attribute, where: str) -> None:
         "positive": v <= 0,
         "positive_or_nan": v <= 0,
         "nonneg": v < 0,
+        "nonneg_or_nan": v < 0,
         "nonzero": v == 0,
     }.get(a.rule, False)
     if bad:
@@ -78,6 +79,7 @@ def _check_attribute(ds: xr.Dataset, a: Attribute, where: str) -> None:
             "positive": "> 0",
             "positive_or_nan": "> 0",
             "nonneg": ">= 0",
+            "nonneg_or_nan": ">= 0",
             "nonzero": "non-zero",
         }
         raise ContractError(f"{where}: attribute {a.name} must be {need[a.rule]}, got {v:g}")

@@ -54,8 +54,8 @@ class Attribute:
         Its unit (``1`` dimensionless, ``text`` for a string).
     meaning : str
     rule : str
-        ``"text"``, ``"number"`` (finite), ``"positive"``, ``"nonneg"``, ``"nonzero"``, or
-        ``"positive_or_nan"`` (NaN: not known).
+        ``"text"``, ``"number"`` (finite), ``"positive"``, ``"nonneg"``, ``"nonzero"``,
+        ``"positive_or_nan"`` or ``"nonneg_or_nan"`` (NaN: not known).
     required : bool
         False: the attribute may be absent.
     """
@@ -181,6 +181,28 @@ PIV = FileContract(
             "mm",
             "width of the grain average of omega (0: none; rings closer than it have "
             "correlated errors)",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "texture_point_sampled",
+            "1",
+            "1 where the frames change in jumps (point-sampled grain edges): omega_err then "
+            "holds their quantisation and peak-locking terms",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "texture_jump_agreement",
+            "1",
+            "share of the jump check's jumps in the sense of the motion (NaN: no jumps)",
+            "nonneg_or_nan",
+            False,
+        ),
+        Attribute(
+            "omega0_peak_locked",
+            "1",
+            "1 where omega0 is NaN because point-sampled frames lock the central disk's peak",
             "nonneg",
             False,
         ),
