@@ -12,11 +12,18 @@ cannot see this error (issue 9: sharp grains on a smooth bottom read omega0 80-1
 5-8 sigma, rings at RMS z 3.7; quick 'sharp aliased grains' omega0 z -3.6). Area-sampled or
 blurred frames change smoothly and have no such error.
 
-:func:`texture_jumps` tells the two apart on the first and the last frame: where the measured
-profile moves the texture by 0.05-0.5 px between them, a smooth image changes by at most the
-shift times its gradient (plus noise), and a point-sampled one has pixels that jump by a good
-part of the grain contrast. :func:`quantisation_error` is the error above as omega, per ring;
-it is added only to footage found point-sampled.
+Where a pair's shift is a fraction of a pixel the frames hardly change, and the pixels that
+did not pull the correlation peak towards zero shift (peak locking): measured on point-sampled
+3.6 px grains, rings whose lag moves them 0.2-0.4 px read 11 % low on average (RMS 23 %), the
+5 mm disk at 0.25 px 4-62 % low; from 0.4 px on, -0.5 % (RMS 5 %).
+
+:func:`texture_jumps` tells point-sampled from smooth frames: where the measured profile moves
+the texture 0.03-0.25 px within a pair, a smooth image changes by at most about twice the shift
+times the step across an edge, and a point-sampled one has pixels that jump by the whole step,
+in the sense the motion moves the texture (noise, flicker and rearranging grains change pixels
+either way). :func:`quantisation_error` (the binomial bound) and :func:`peak_lock_error` are
+the errors above as omega, per ring; they are added only to footage found point-sampled, and
+omega0 is not measured where the disk's lag moves it under ``LOCK_SHIFT_PX``.
 """
 
 from __future__ import annotations
