@@ -28,6 +28,7 @@ import numpy as np
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
+from .quantised import LOCK_SHIFT_PX, disk_quantisation_error, lag_shift_px
 from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
 from .uncertainty import combined_texture_error
@@ -184,12 +185,16 @@ class Omega0:
     omega0 : float
         Mean angular velocity within ``omega0_radius_mm`` of the axis (rad/s); NaN if not measured.
     omega0_err : float
-        Its standard error: blocks, texture and the non-rigid correction in quadrature (rad/s).
+        Its standard error: blocks, texture, the non-rigid correction and (point-sampled
+        footage) the disk's quantisation error in quadrature (rad/s).
     lag : int
         Lag of the rigid-disk peak (frames of the sequence).
     correction, correction_err : float
         The non-rigid correction added to the rigid-disk peak, and its error (rad/s).
     peak : DiskPeak
+    peak_locked : bool
+        Not measured (NaN) because point-sampled frames lock the disk's peak
+        (:data:`~shearzone.piv.quantised.LOCK_SHIFT_PX`).
     """
 
     omega0: float
@@ -198,6 +203,7 @@ class Omega0:
     correction: float
     correction_err: float
     peak: DiskPeak
+    peak_locked: bool = False
 
 
 def measure_omega0(
@@ -212,6 +218,7 @@ def measure_omega0(
     grain_diameter_mm: float,
     texture_fraction: float,
     texture_grain_mm: float | None = None,
+    quantisation_err: np.ndarray | None = None,
     params: PivParams | None = None,
 ) -> Omega0:
     """omega0 from the rigid-disk peak, corrected to the area-weighted mean of the disk.
@@ -235,6 +242,11 @@ def measure_omega0(
     texture_grain_mm : float, optional
         Grain diameter (mm) of the chord texture term (the one the measured texture scale
         implies); default `grain_diameter_mm`.
+    quantisation_err : ndarray, optional
+        Per ring, the binomial error of point-sampled footage (rad/s,
+        :func:`~shearzone.piv.quantised.quantisation_error`); the disk's, its rings weighed as
+        in the peak, is added, with the peak locking at the disk's lag
+        (:func:`~shearzone.piv.quantised.peak_lock_error`). None: the frames change smoothly.
     params : PivParams, optional
 
     Returns
@@ -266,5 +278,16 @@ def measure_omega0(
             texture_grain_mm=texture_grain_mm,
         )
     )
-    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2))
+    e_q = 0.0
+    if quantisation_err is not None:
+        # point-sampled: a disk whose texture moves under LOCK_SHIFT_PX in its lag is peak
+        # locked, pulled towards zero by a part of omega0 no error can say (measured 4-62 %
+        # low at 0.25 px): not measured. Otherwise the rings' binomial term, as in the peak.
+        shift = float(
+            lag_shift_px(pk.omega_img, r0_eff, pk.lag * dt_s, mm_per_px=acc.grid.mm_per_px)
+        )
+        if shift < LOCK_SHIFT_PX:
+            return Omega0(np.nan, np.nan, pk.lag, corr, corr_err, pk, peak_locked=True)
+        e_q = disk_quantisation_error(quantisation_err, pk.kappa)
+    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)

@@ -34,9 +34,16 @@ from .dataset import piv_dataset
 from .grain_average import grain_average
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
+from .quantised import (
+    LOCK_SHIFT_PX,
+    candidate_frames,
+    peak_lock_error,
+    quantisation_error,
+    texture_jumps,
+)
 from .rings import RingProfile, measure_rings, rotation_sense
 from .spectrum import TextureSpectrum, texture_spectrum_or_none
-from .uncertainty import ring_errors
+from .uncertainty import RingErrors, ring_errors
 
 __all__ = ["measure_profile"]
 
@@ -143,13 +150,14 @@ def measure_profile(
         it = frames.iter_frames(transform=FrameSpectra(grid), counts=True)
     else:
         it = iter(frames)
+    if threaded and hasattr(frames, "retain"):
+        # the frames the jump check looks at after the pass: kept as the pass decodes them
+        frames.retain(candidate_frames(n_frames))
     with single_threaded(), Progress(n_frames, "piv", enabled=progress) as bar:
         acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar, spectra=threaded)
     dt = frame_step / fps
     rings = measure_rings(acc, dt_s=dt, params=p)
     _report(rings)
-    sense = rotation_sense(rings.omega_img, rings.omega_err, rings.valid)
-    omega = sense * rings.omega_img
     err_kw = dict(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
@@ -160,7 +168,45 @@ def measure_profile(
         texture_grain_mm=grain_px * mm_per_px,
         blur_mm=sigma * mm_per_px,
     )
-    errors = ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw)
+    # point-sampled frames (grain edges that jump between pixels) hide a shift the blocks
+    # cannot see where the texture moved a few px or less over the film (quantised.py)
+    span = (n_frames - 1) * dt
+    r_c = 0.5 * (edges[:-1] + edges[1:])
+    jumps = texture_jumps(
+        frames,
+        center_px=center_px,
+        mm_per_px=mm_per_px,
+        r_mm=r_c,
+        omega_img=np.where(rings.valid == 1, rings.omega_img, np.nan),
+        dt_s=dt,
+        r_max_mm=r_max,
+    )
+    if hasattr(frames, "release"):
+        frames.release()
+    attrs["texture_jump_agreement"] = float(jumps.agreement)
+    attrs["texture_point_sampled"] = int(jumps.point_sampled)
+    quant = binomial = None
+    if jumps.point_sampled:
+        binomial = quantisation_error(
+            r_c, mm_per_px=mm_per_px, grain_px=grain_px, ring_width_mm=p.ring_width_mm, span_s=span
+        )
+        lock = peak_lock_error(rings.omega_img, r_c, rings.lag * dt, mm_per_px=mm_per_px)
+        quant = np.hypot(binomial, lock)
+        warnings.warn(
+            f"the frames change in jumps ({jumps.n_jumps} of {jumps.n_checked} pixels where the "
+            "texture moved 0.03-0.25 px): point-sampled grain edges; omega_err carries the shift "
+            "they hide, large where the texture moved only a few px over the film (a longer film "
+            "or a lens slightly out of focus makes it smaller)",
+            stacklevel=2,
+        )
+    # the sense is voted by the significant rings: with their point-sampling error, so that a
+    # ring near the axis whose block error is far too small cannot decide it alone
+    vote_err = rings.omega_err if quant is None else np.hypot(rings.omega_err, quant)
+    sense = rotation_sense(rings.omega_img, vote_err, rings.valid)
+    omega = sense * rings.omega_img
+    errors = _with_quantisation(
+        ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw), quant
+    )
     # omega0's non-rigid correction fits the rings as independent: it gets them unaveraged
     omega_rings, errors_rings = omega, errors
     kernel_mm = 0.0
@@ -170,7 +216,9 @@ def measure_profile(
         )
         if ga.kernel_mm > 0:
             omega, kernel_mm = ga.omega, ga.kernel_mm
-            errors = ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw)
+            errors = _with_quantisation(
+                ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw), quant
+            )
     attrs["grain_average_mm"] = float(kernel_mm)
     om0 = measure_omega0(
         acc,
@@ -183,8 +231,17 @@ def measure_profile(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
         texture_grain_mm=grain_px * mm_per_px,
+        quantisation_err=binomial,
         params=p,
     )
+    attrs["omega0_peak_locked"] = int(om0.peak_locked)
+    if om0.peak_locked:
+        warnings.warn(
+            f"omega0 is not measured (NaN): in these point-sampled frames the central disk's "
+            f"texture moves under {LOCK_SHIFT_PX:g} px in its lag, where the peak locks towards "
+            "zero shift; a longer film or a lens slightly out of focus measures it",
+            stacklevel=2,
+        )
     return piv_dataset(
         edges,
         omega,
@@ -201,6 +258,19 @@ def measure_profile(
         frame_step=frame_step,
         params=p,
         attrs=attrs,
+    )
+
+
+def _with_quantisation(errors: RingErrors, quant: np.ndarray | None) -> RingErrors:
+    """`errors` with the point-sampling error `quant` (rad/s per ring) in its texture term."""
+    if quant is None:
+        return errors
+    return RingErrors(
+        errors.blocks,
+        errors.grains,
+        np.hypot(errors.texture, quant),
+        errors.calibration,
+        np.hypot(errors.total, quant),
     )
 
 
