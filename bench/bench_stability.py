@@ -14,7 +14,12 @@ and scale given and correct). The knobs (``AXES``):
 - ``axis_err_px``: the given axis off by this much (px);
 - ``scale_err_pct``: the given scale off by this much (%);
 - ``rearrangement``: grain rearrangement rate (``Scene.rearrangement``);
-- ``frames``: number of frames.
+- ``frames``: number of frames;
+- ``blur_px``: the lens blur (px, ``Look.blur_px``); 0 renders hard-edged grains sampled at
+  pixel centres (``Look(sharp=True)``): point-sampled frames, whose sub-pixel motion is seen
+  only through edges that cross a pixel centre (``shearzone.piv.quantised``).
+
+``--knob NAME`` (repeatable) runs only those knobs.
 
 For each point: the RMS of omega/Omega minus the ring-averaged truth over the valid rings with
 centres in 5..95 mm (``rms_error``), the fraction of those rings that are valid
@@ -89,9 +94,17 @@ class Point:
     frames: int = 30
     axis_err_px: float = 0.0
     scale_err_pct: float = 0.0
+    blur_px: float = 0.8
 
     def footage_key(self) -> tuple:
-        return (self.disp_px, self.noise, self.contrast, self.grain_px, self.rearrangement)
+        return (
+            self.disp_px,
+            self.noise,
+            self.contrast,
+            self.grain_px,
+            self.rearrangement,
+            self.blur_px,
+        )
 
 
 AXES: dict[str, tuple[float, ...]] = {
@@ -103,6 +116,7 @@ AXES: dict[str, tuple[float, ...]] = {
     "scale_err_pct": (0.0, 0.1, 0.3, 1.0, 3.0),
     "rearrangement": (0.0, 0.3, 1.0, 3.0, 10.0),
     "frames": (3, 5, 10, 30, 100),
+    "blur_px": (0.0, 0.3, 0.5, 0.8, 1.5),
 }
 QUICK_AXES = {k: v[::2] if len(v) > 4 else v for k, v in AXES.items()}
 LOG_AXES = {"disp_px", "contrast", "grain_px", "rearrangement", "frames"}
@@ -115,7 +129,12 @@ def render(p: Point, folder: Path, n_frames: int, seed: int) -> None:
         grain_diameter_mm=p.grain_px * MM_PER_PX,
         rearrangement=p.rearrangement,
     )
-    look = Look(read_noise=p.noise, contrast=p.contrast)
+    look = Look(
+        read_noise=p.noise,
+        contrast=p.contrast,
+        blur_px=p.blur_px if p.blur_px > 0 else Look.blur_px,
+        sharp=p.blur_px == 0,
+    )
     cam = Camera(size_px=SIZE, mm_per_px=MM_PER_PX, fps=FPS)
     synthesize(
         folder,
@@ -263,8 +282,15 @@ def _r_bounds() -> np.ndarray:
     return np.column_stack([edges[:-1], edges[1:]])
 
 
-def run(quick: bool, tmp: Path, with_peers: bool = True) -> list[dict[str, Any]]:
+def run(
+    quick: bool, tmp: Path, with_peers: bool = True, knobs: list[str] | None = None
+) -> list[dict[str, Any]]:
     axes = QUICK_AXES if quick else AXES
+    if knobs:
+        unknown = sorted(set(knobs) - set(axes))
+        if unknown:
+            raise SystemExit(f"unknown knob(s) {', '.join(unknown)}; known: {', '.join(axes)}")
+        axes = {k: v for k, v in axes.items() if k in knobs}
     base = Point()
     rows: list[dict[str, Any]] = []
     made: dict[tuple, Path] = {}
@@ -375,11 +401,11 @@ def boundaries(rows: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return out
 
 
-def main(quick: bool = False) -> str:
+def main(quick: bool = False, knobs: list[str] | None = None) -> str:
     """Run the maps; save rows, boundaries and one chart per knob; return the tables."""
     RESULTS.mkdir(exist_ok=True)
     with tempfile.TemporaryDirectory(prefix="bench_stability_") as tmp:
-        rows = run(quick, Path(tmp))
+        rows = run(quick, Path(tmp), knobs=knobs)
     for knob in dict.fromkeys(r["knob"] for r in rows):
         save_figure(plot_knob(rows, knob), RESULTS / f"stability_{knob}.png")
     bnd = boundaries(rows)
@@ -392,4 +418,5 @@ def main(quick: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    print(main(quick="--quick" in sys.argv))
+    chosen = [sys.argv[i + 1] for i, a in enumerate(sys.argv[:-1]) if a == "--knob"]
+    print(main(quick="--quick" in sys.argv, knobs=chosen or None))
