@@ -29,9 +29,9 @@ Each point is classed
 
 - ``right``: at least half the rings valid, at most 5 % of them beyond 3 sigma (omega0 within
   3 sigma), and an RMS error of at most 1 % of Omega (``RIGHT_RMS``);
-- ``flagged``: refused, or fewer than half the rings valid, or an RMS error above 1 % that the
-  stated errors cover (at most 5 % of the valid rings beyond 3 sigma): the method says it cannot
-  measure there, or how poorly;
+- ``flagged``: refused, or fewer than half the rings valid, or omega0 not measured (NaN), or an
+  RMS error above 1 % that the stated errors cover (at most 5 % of the valid rings beyond 3
+  sigma): the method says it cannot measure there, or how poorly;
 - ``silently wrong``: more than 5 % of the valid rings (or omega0) beyond 3 sigma, exit fine.
 
 The failure boundary is drawn where the class changes. The peers of ``bench_piv_peer`` (OpenPIV
@@ -152,7 +152,12 @@ RIGHT_RMS = 0.01  # a useful profile: RMS error of omega/Omega at most 1 % of Om
 
 
 def classify(
-    valid_fraction: float, beyond: float, omega0_z: float, rms: float, refused: bool
+    valid_fraction: float,
+    beyond: float,
+    omega0_z: float,
+    rms: float,
+    refused: bool,
+    omega0_measured: bool = True,
 ) -> str:
     """``right``, ``flagged`` or ``silently wrong`` (module docstring)."""
     if refused:
@@ -160,7 +165,8 @@ def classify(
     wrong = beyond > 0.05 or (np.isfinite(omega0_z) and abs(omega0_z) > 3)
     if wrong:
         return "silently wrong"
-    return "right" if valid_fraction >= 0.5 and rms <= RIGHT_RMS else "flagged"
+    good = valid_fraction >= 0.5 and rms <= RIGHT_RMS and omega0_measured
+    return "right" if good else "flagged"
 
 
 def ours(p: Point, folder: Path, truth: xr.Dataset) -> dict[str, Any]:
@@ -206,7 +212,7 @@ def ours(p: Point, folder: Path, truth: xr.Dataset) -> dict[str, Any]:
         "beyond_3sigma": beyond,
         "omega0_err": d0,
         "omega0_z": z0,
-        "class": classify(valid_fraction, beyond, z0, rms, False),
+        "class": classify(valid_fraction, beyond, z0, rms, False, np.isfinite(float(ds.omega0))),
         "note": note,
         "seconds": sec,
     }
