@@ -111,17 +111,22 @@ def test_point_sampled_grains_that_rearrange_are_found(rng) -> None:
 
 
 def test_quantisation_error_is_the_binomial_bound() -> None:
-    # 0.5 / sqrt(N) px over the film: N = 2 (2 pi r / d) edges for rings narrower than a grain;
-    # at r = 100 px, d = 5 px, 2 s: N = 251, 0.0316 px, 1.58e-4 rad/s
+    # 0.5 / sqrt(N) px over the film: N = 2 (2 pi r / d) w edge crossings (w the ring's width
+    # in pixel rows, at least 1); at r = 100 px, d = 5 px, w = 1 px, 2 s: N = 251, 0.0316 px,
+    # 1.58e-4 rad/s
     err = quantisation_error(
         np.array([100.0]), mm_per_px=1.0, grain_px=5.0, ring_width_mm=1.0, span_s=2.0
     )
     assert err[0] == pytest.approx(0.5 / np.sqrt(4 * np.pi * 20) / 200.0, rel=1e-12)
-    # rings wider than a grain hold more rows of grains
-    wide = quantisation_error(
-        np.array([100.0]), mm_per_px=1.0, grain_px=5.0, ring_width_mm=20.0, span_s=2.0
-    )
-    assert wide[0] == pytest.approx(err[0] / 2.0, rel=1e-12)
+    # a ring 4 pixel rows wide holds 4 times the crossings, whatever the grain size
+    for grain_px in (2.0, 5.0, 20.0):
+        one = quantisation_error(
+            np.array([100.0]), mm_per_px=1.0, grain_px=grain_px, ring_width_mm=1.0, span_s=2.0
+        )
+        four = quantisation_error(
+            np.array([100.0]), mm_per_px=1.0, grain_px=grain_px, ring_width_mm=4.0, span_s=2.0
+        )
+        assert four[0] == pytest.approx(one[0] / 2.0, rel=1e-12)
 
 
 SMOOTH = ErfProfile(R_s_mm=30.0, delta_mm=15.0, amplitude=0.03)

@@ -215,8 +215,11 @@ def texture_jumps(
 
 
 def _edges(r_px: np.ndarray, grain_px: float, ring_width_px: float) -> np.ndarray:
-    """Grain edges a ring holds: two per grain round it, per row of grains across it."""
-    return 2.0 * (2.0 * math.pi * r_px / grain_px) * max(1.0, ring_width_px / grain_px)
+    """Independent edge crossings a ring holds: two edges per grain round it, each crossing
+    every pixel row of the ring's width (each pixel centre on an edge is crossed at its own
+    sub-pixel offset; grains smaller than the ring stack ``w / d`` rows of grains, each edge
+    crossing ``d`` pixel rows: ``w`` again)."""
+    return 2.0 * (2.0 * math.pi * r_px / grain_px) * max(1.0, ring_width_px)
 
 
 def quantisation_error(
