@@ -6,11 +6,12 @@ frames then change in jumps, not smoothly. Between two frames the texture moved 
 sub-pixel shift is seen only through the edges that crossed a pixel centre, and the edges of a
 ring, each at its own sub-pixel offset, are crossed by a binomial count: the film's shift is
 known to about ``sqrt(f (1 - f) / N)`` px (f the fraction of a pixel beyond whole pixels, N
-the edges the ring holds), at most ``0.5 / sqrt(N)`` px whatever the motion. Every pair of a
-film shorter than a few pixels of motion sees the same few crossings, so the block scatter
-cannot see this error (issue 9: sharp grains on a smooth bottom read omega0 80-180 % off at
-5-8 sigma, rings at RMS z 3.7; quick 'sharp aliased grains' omega0 z -3.6). Area-sampled or
-blurred frames change smoothly and have no such error.
+the edge crossings the ring holds, one per edge and pixel row), at most ``0.5 / sqrt(N)`` px
+whatever the motion. Every pair of a film shorter than a few pixels of motion sees the same
+few crossings, so the block scatter cannot see this error (issue 9: sharp grains on a smooth
+bottom read omega0 80-180 % off at 5-8 sigma, rings at RMS z 3.7; quick 'sharp aliased
+grains' omega0 z -3.6). Area-sampled or blurred frames change smoothly and have no such
+error.
 
 Where a pair's shift is a fraction of a pixel the frames hardly change, and the pixels that
 did not pull the correlation peak towards zero shift (peak locking): measured on point-sampled
@@ -231,7 +232,8 @@ def quantisation_error(
     span_s: float,
 ) -> np.ndarray:
     """Error of omega (rad/s) per ring of point-sampled footage: ``0.5 / sqrt(N)`` px of shift
-    over the film, N the grain edges of the ring, as an angle over `span_s` (module notes).
+    over the film, N the edge crossings of the ring (per pixel row), as an angle over `span_s`
+    (module notes).
 
     Parameters
     ----------
