@@ -225,8 +225,8 @@ def test_kept_frames_are_decoded_once(tmp_path: Path, rng: np.random.Generator) 
 
 def test_retained_frames_outlive_the_pass(tmp_path: Path, rng: np.random.Generator) -> None:
     # the point-sampling check looks at a few frames after the measurement's pass: retained,
-    # the pass keeps them (within the keep budget) and the look decodes nothing; release lets
-    # them go
+    # the pass keeps them (outside the keep budget, which stays for the checks' frames) and the
+    # look decodes nothing; release lets them go
     imgs = [rng.integers(0, 255, (6, 6), dtype=np.uint8) for _ in range(6)]
     for i, img in enumerate(imgs):
         assert cv2.imwrite(str(tmp_path / f"f{i}.png"), img)
@@ -234,16 +234,18 @@ def test_retained_frames_outlive_the_pass(tmp_path: Path, rng: np.random.Generat
     decoded: list[int] = []
     raw = frames._read_raw
     frames._read_raw = lambda i: (decoded.append(i), raw(i))[1]  # type: ignore[method-assign]
-    frames.keep_decoded(2 * imgs[0].nbytes)  # room for two frames
+    frames.keep_decoded(imgs[0].nbytes)  # room for one frame
+    frames[3]  # kept by a check, within the budget
     frames.retain([2, 4, 5])
     for g, img in zip(frames.iter_frames(prefetch=2, workers=2), imgs, strict=True):
         np.testing.assert_array_equal(g, img.astype(np.float32))
-    assert sorted(decoded) == [1, 2, 3, 4, 5]
-    got = frames.read_frames([2, 4], workers=1)  # kept by the pass: no decoding
-    for g, i in zip(got, [2, 4], strict=True):
+    assert sorted(decoded) == [1, 2, 3, 4, 5]  # 3 was taken from the kept copy
+    got = frames.read_frames([2, 4, 5], workers=1)  # kept by the pass: no decoding
+    for g, i in zip(got, [2, 4, 5], strict=True):
         np.testing.assert_array_equal(g, imgs[i].astype(np.float32))
-    np.testing.assert_array_equal(frames[5], imgs[5])  # beyond the budget: decoded again
-    assert sorted(decoded) == [1, 2, 3, 4, 5, 5]
+    assert sorted(decoded) == [1, 2, 3, 4, 5]
     frames.release()
     frames[2]
-    assert decoded.count(2) == 2  # let go
+    assert decoded.count(2) == 2  # let go: decoded again...
+    frames[2]
+    assert decoded.count(2) == 2  # ... and kept, in the budget the pass gave back

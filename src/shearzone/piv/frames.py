@@ -199,8 +199,10 @@ class FrameSequence:
         self._kept: dict[int, np.ndarray] = {}
         self._keep_bytes = 0
         self._keep_lock = threading.Lock()
-        # frames the measurement's pass keeps for a later look (retain), within that budget
+        # frames the measurement's pass keeps for a later look (retain), outside that budget;
+        # _charged: the kept frames that count against it
         self._retain: frozenset[int] = frozenset()
+        self._charged: set[int] = set()
 
     def __len__(self) -> int:
         return len(self._indices)
@@ -249,40 +251,49 @@ class FrameSequence:
             measurement takes them).
         """
         with self._keep_lock:
-            self._keep_bytes = max(0, int(max_bytes)) - sum(a.nbytes for a in self._kept.values())
+            charged = sum(self._kept[i].nbytes for i in self._charged)
+            self._keep_bytes = max(0, int(max_bytes)) - charged
 
     def retain(self, indices: Iterable[int]) -> None:
         """Keep frames `indices` decoded when the measurement's pass (:meth:`iter_frames`)
         reads them, instead of letting them go, for a look after it (by indexing or
-        :meth:`read_frames`) that then decodes nothing; within the budget of
-        :meth:`keep_decoded` (none without it). :meth:`release` lets them go."""
+        :meth:`read_frames`) that then decodes nothing. They do not count against the budget
+        of :meth:`keep_decoded` (the caller names them: a few). :meth:`release` lets them go."""
         self._retain = frozenset(int(i) for i in indices)
 
     def release(self) -> None:
         """Let the frames of :meth:`retain` go."""
         with self._keep_lock:
             for i in self._retain:
-                kept = self._kept.pop(i, None)
-                self._keep_bytes += 0 if kept is None else kept.nbytes
+                self._take(i)
             self._retain = frozenset()
+
+    def _take(self, i: int) -> np.ndarray | None:
+        """Frame `i`'s kept copy, given up (refunding the budget it held); call with the lock."""
+        kept = self._kept.pop(i, None)
+        if kept is not None and i in self._charged:
+            self._charged.discard(i)
+            self._keep_bytes += kept.nbytes
+        return kept
 
     def _counts(self, i: int, keep: bool) -> np.ndarray:
         """Frame `i`'s grey counts: the kept copy (given up when not `keep`), or decoded."""
         with self._keep_lock:
-            kept = self._kept.get(i) if keep else self._kept.pop(i, None)
-            if kept is not None and not keep:
-                self._keep_bytes += kept.nbytes
+            kept = self._kept.get(i) if keep else self._take(i)
         if kept is not None:
             return kept
         img = self._checked(i, self._read_raw(i), counts=True)
         if keep:
             with self._keep_lock:
-                if i not in self._kept and img.nbytes <= self._keep_bytes:
+                retained = i in self._retain
+                if i not in self._kept and (retained or img.nbytes <= self._keep_bytes):
                     if img.base is not None or not img.flags.owndata:
                         img = img.copy()  # not a view into a larger decoded buffer
                     img.flags.writeable = False
                     self._kept[i] = img
-                    self._keep_bytes -= img.nbytes
+                    if not retained:
+                        self._charged.add(i)
+                        self._keep_bytes -= img.nbytes
         return img
 
     def __getitem__(self, i: int) -> np.ndarray:
@@ -342,8 +353,7 @@ class FrameSequence:
                 if not ok or img is None:
                     raise FrameError(f"{self.names[i]}: cannot decode this video frame")
                 with self._keep_lock:  # decoded here in order: a kept copy is let go
-                    kept = self._kept.pop(i, None)
-                    self._keep_bytes += 0 if kept is None else kept.nbytes
+                    self._take(i)
                 yield self._checked(i, img, counts)
         finally:
             cap.release()
