@@ -98,17 +98,21 @@ class TextureJumps:
     point_sampled: bool
 
 
-def candidate_frames(n_frames: int) -> list[int]:
-    """The frames :func:`texture_jumps` may look at in a film of `n_frames`: the first and the
-    middle one, and those 1, 2, 4, ... after each."""
-    out = set()
-    for base in (0, n_frames // 2):
-        out.add(base)
+def _pairs(n_frames: int) -> list[tuple[int, int]]:
+    """The pairs ``(base, lag)`` the jump check may look at: the first and the middle frame,
+    each with the frames 1, 2, 4, ... after it."""
+    out = []
+    for base in dict.fromkeys((0, n_frames // 2)):
         k = 1
         while base + k < n_frames:
-            out.add(base + k)
+            out.append((base, k))
             k *= 2
-    return sorted(out)
+    return out
+
+
+def candidate_frames(n_frames: int) -> list[int]:
+    """The frames :func:`texture_jumps` may look at in a film of `n_frames` (its pairs')."""
+    return sorted({i for base, k in _pairs(n_frames) for i in (base, base + k)} | {0})
 
 
 def texture_jumps(
@@ -170,15 +174,15 @@ def texture_jumps(
     # the pairs: the first and the middle frame, each with frames 1, 2, 4, ... later; those with
     # the most pixels in the window first, until enough are planned (the frames they need are
     # then decoded at once, in parallel threads for a FrameSequence)
+    window: dict[int, np.ndarray] = {}  # the pixels a lag moves into the window: per lag
     plan = []
-    for base in dict.fromkeys((0, n // 2)):
-        k = 1
-        while base + k < n:
+    for base, k in _pairs(n):
+        if k not in window:
             t = k * dt_s
-            size = int((inside & (speed * t >= MIN_SHIFT_PX) & (speed * t <= MAX_SHIFT_PX)).sum())
-            if size >= 100:
-                plan.append((size, base, k))
-            k *= 2
+            window[k] = inside & (speed * t >= MIN_SHIFT_PX) & (speed * t <= MAX_SHIFT_PX)
+        size = int(window[k].sum())
+        if size >= 100:
+            plan.append((size, base, k))
     plan.sort(reverse=True)
     cum = np.cumsum([size for size, _, _ in plan])
     plan = plan[: min(MAX_PAIRS, int(np.searchsorted(cum, ENOUGH_CHECKED)) + 1)]
@@ -197,8 +201,7 @@ def texture_jumps(
         for _, b0, k in plan:
             if b0 != base:
                 continue
-            t = k * dt_s
-            region = inside & (speed * t >= MIN_SHIFT_PX) & (speed * t <= MAX_SHIFT_PX)
+            region = window[k]
             b = np.asarray(got[base + k], dtype=np.float32)[y0:y1, x0:x1]
             d = b[region] - a[region]
             d -= np.median(d)
