@@ -198,16 +198,22 @@ def test_counts_are_the_decoded_integers(
         np.testing.assert_array_equal(g.astype(np.float32), img.astype(np.float32))
 
 
+def _six_counted(
+    folder: Path, rng: np.random.Generator
+) -> tuple[FrameSequence, list[np.ndarray], list[int]]:
+    """Six random 6 x 6 frames written to `folder`, their sequence, and the list its decodes go
+    to (:func:`_counting`)."""
+    imgs = [rng.integers(0, 255, (6, 6), dtype=np.uint8) for _ in range(6)]
+    for i, img in enumerate(imgs):
+        assert cv2.imwrite(str(folder / f"f{i}.png"), img)
+    frames = FrameSequence(folder)
+    return frames, imgs, _counting(frames)
+
+
 def test_kept_frames_are_decoded_once(tmp_path: Path, rng: np.random.Generator) -> None:
     # run_piv's checks read some frames before the measurement reads them all: with
     # keep_decoded each is decoded once, the pass takes the kept copy and lets it go
-    imgs = [rng.integers(0, 255, (6, 6), dtype=np.uint8) for _ in range(6)]
-    for i, img in enumerate(imgs):
-        assert cv2.imwrite(str(tmp_path / f"f{i}.png"), img)
-    frames = FrameSequence(tmp_path)
-    decoded: list[int] = []
-    raw = frames._read_raw
-    frames._read_raw = lambda i: (decoded.append(i), raw(i))[1]  # type: ignore[method-assign]
+    frames, imgs, decoded = _six_counted(tmp_path, rng)
     frames.keep_decoded(2 * imgs[0].nbytes)  # room for two frames
     got = frames.read_frames([3, 1, 3, 4, 0], workers=1)  # in order: 3 and 1 are kept
     for g, i in zip(got, [3, 1, 3, 4, 0], strict=True):
@@ -227,13 +233,7 @@ def test_retained_frames_outlive_the_pass(tmp_path: Path, rng: np.random.Generat
     # the point-sampling check looks at a few frames after the measurement's pass: retained,
     # the pass keeps them (outside the keep budget, which stays for the checks' frames) and the
     # look decodes nothing; release lets them go
-    imgs = [rng.integers(0, 255, (6, 6), dtype=np.uint8) for _ in range(6)]
-    for i, img in enumerate(imgs):
-        assert cv2.imwrite(str(tmp_path / f"f{i}.png"), img)
-    frames = FrameSequence(tmp_path)
-    decoded: list[int] = []
-    raw = frames._read_raw
-    frames._read_raw = lambda i: (decoded.append(i), raw(i))[1]  # type: ignore[method-assign]
+    frames, imgs, decoded = _six_counted(tmp_path, rng)
     frames.keep_decoded(imgs[0].nbytes)  # room for one frame
     frames[3]  # kept by a check, within the budget
     frames.retain([2, 4, 5])
