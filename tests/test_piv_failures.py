@@ -247,6 +247,59 @@ def test_scale_error_term_matches_a_shifted_profile() -> None:
     assert np.all(got[r < 30] < 1e-6)  # no slope, no error: angles do not depend on the scale
 
 
+def test_axis_term_is_the_size_of_what_an_offset_axis_does(ordered: Path) -> None:
+    """An axis 1 px off moves each ring by the texture-weighted first harmonic of its shift,
+    ``a |omega / r_px + d omega / d r_px|`` times a gain. Where the stated axis term (for a
+    per-component error of 1/sqrt 2 px) is at least the ring's other errors, the change must be
+    within them all (RMS of change / total at most 1.3, criteria of 2026-12-23) and of the
+    term's size (RMS of change / term at least 0.2: a term many times too large fails). Rings
+    with 1 px <= 0.2 r_px (first order); 400 px footage, 3.6 px grains."""
+    from shearzone.piv import FrameSequence, measure_profile
+    from shearzone.piv.uncertainty import calibration_error
+
+    truth = xr.open_dataset(ordered / "truth.nc")
+    c = (float(truth.center_px_x), float(truth.center_px_y))
+    mmpp = float(truth.mm_per_px)
+    frames = FrameSequence(ordered)
+    frames.keep_decoded(1 << 30)
+
+    def run(dx: float, dy: float) -> xr.Dataset:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            return measure_profile(
+                frames,
+                fps=30.0,
+                omega_drive=float(truth.attrs.get("omega_drive", 0.13)),
+                center_px=(c[0] + dx, c[1] + dy),
+                mm_per_px=mmpp,
+                progress=False,
+            )
+
+    base = run(0.0, 0.0)
+    over_total, over_term = [], []
+    for ang in (0.3, 0.3 + np.pi / 2, 0.3 + np.pi, 0.3 + 1.5 * np.pi):
+        ds = run(np.cos(ang), np.sin(ang))
+        edges = np.append(ds.r_bounds.values[:, 0], ds.r_bounds.values[-1, 1])
+        term = calibration_error(
+            edges,
+            ds.omega.values,
+            ds.valid.values,
+            grain_diameter_mm=2.0,  # measure_profile's default, the footage's grains
+            mm_per_px=mmpp,
+            scale_rel_err=0.0,
+            axis_err_px=1 / np.sqrt(2),
+        )
+        err0 = base.omega_err.values
+        ok = (ds.valid.values == 1) & (base.valid.values == 1) & (ds.r.values <= 95.0)
+        ok &= (ds.r.values / mmpp >= 5.0) & (term >= err0)
+        change = ds.omega.values[ok] - base.omega.values[ok]
+        over_total += list(change / np.hypot(term[ok], err0[ok]))
+        over_term += list(change / term[ok])
+    assert len(over_total) >= 20  # the term matters somewhere at 400 px
+    assert np.sqrt(np.mean(np.square(over_total))) <= 1.3
+    assert np.sqrt(np.mean(np.square(over_term))) >= 0.2
+
+
 # --- a given scale is checked against the wall ----------------------------------------------
 
 

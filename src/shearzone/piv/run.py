@@ -50,8 +50,12 @@ def _calibration_frames(frames: FrameSequence, n: int = 5) -> np.ndarray:
 #: the wall move it (measured up to 0.26 px outwards on shearzone.data_synthetic at 400-600 px,
 #: ``bench/bench_wall_bias.py``; 0.5 px on a real gravel photograph at 1000 px, issue 9).
 WALL_EDGE_BIAS_PX = 0.4
-#: Systematic of the flow's axis (px): lamp-facing highlights (0.17-0.25 px measured, centre.py).
-FLOW_AXIS_BIAS_PX = 0.25
+#: Systematic of the flow's axis, each component, in grain diameters: lamp-facing highlights
+#: displace each grain's texture towards the lamp, so the texture turns about an axis a fraction
+#: of a grain off the cell's. Measured: 0.03-0.075 grain a component on data_synthetic (400-2000
+#: px); on the independent renderer (1000 px, 10 px grains, seeds 501-506, true axis given) the
+#: flow put it (+0.92..+1.17, +0.36..+0.88) px off, 0.09-0.12 and 0.04-0.09 grain (issue 9).
+FLOW_AXIS_BIAS_GRAIN = 0.1
 
 
 def _wall_radius_rel_err(cal: Calibration) -> float:
@@ -81,7 +85,11 @@ def _given_scale_check(cal: Calibration, cell_radius_mm: float) -> tuple[float, 
 
 
 def _calibration_errors(
-    cal: Calibration, centre: dict[str, Any], scale_check: tuple[float, float]
+    cal: Calibration,
+    centre: dict[str, Any],
+    scale_check: tuple[float, float],
+    *,
+    grain_diameter_mm: float,
 ) -> tuple[float, float]:
     """Standard errors of the scale (relative) and of each axis component (px) of `cal`.
 
@@ -100,7 +108,8 @@ def _calibration_errors(
             scale = float(np.hypot(rel, rel_err))
     axis = 0.0
     if cal.center_source.endswith("+flow"):
-        axis = float(np.hypot(centre.get("center_check_err_px", 0.0), FLOW_AXIS_BIAS_PX))
+        bias_px = FLOW_AXIS_BIAS_GRAIN * grain_diameter_mm / cal.mm_per_px
+        axis = float(np.hypot(centre.get("center_check_err_px", 0.0), bias_px))
     elif cal.center_source == "wall" and cal.n_edge_points > 0:
         axis = cal.wall_center_err_px
         if not np.isfinite(axis):
@@ -329,7 +338,9 @@ def run_piv(
                 "the given scale, with that disagreement in omega_err",
                 stacklevel=2,
             )
-    scale_err, axis_err = _calibration_errors(cal, centre_attrs, (rel, rel_err))
+    scale_err, axis_err = _calibration_errors(
+        cal, centre_attrs, (rel, rel_err), grain_diameter_mm=exp.grain_diameter_mm
+    )
     attrs.update(calibration_scale_rel_err=scale_err, calibration_axis_err_px=axis_err)
     ds = measure_profile(
         frames,

@@ -323,10 +323,27 @@ def curvature_error(
     return out
 
 
-#: Error of omega per pixel of axis error, times r_px / |omega|: measured on rigid rotation at
-#: 400 px (tests/test_piv_failures.py footage): an axis 1 px off gives ring errors of 0.1-0.7
-#: |omega| / r_px, scattering in sign from ring to ring; 0.5 is the typical size.
-AXIS_ERROR_GAIN = 0.5
+#: Error of omega per pixel of axis error, in units of ``|omega / r_px + d omega / d r_px|`` (the
+#: coefficient of the first harmonic an axis off by ``a`` px puts into each ring's shift, see
+#: ``piv/centre.py``): its texture-weighted average over the ring is what the ring reads wrong.
+#: Measured (issue 9, ``bench/measured/2026-12-23/axis_gain_criteria.md``, seed 2001) as the RMS
+#: change of the rings over ``a |omega / r_px|`` for axes 0.5-4 px off, at 3-50 mm: 0.14-0.5 for
+#: 3.6 px grains, 0.08-0.18 at 4.5 px, 0.03-0.14 from 7 to 18 px (data_synthetic and the
+#: independent renderer, rough bottom). Sampled grains under about 6 px alias and change more, so
+#: the gain is ``AXIS_ERROR_GAIN`` from ``AXIS_GAIN_GRAIN_PX`` px on and grows as
+#: ``(AXIS_GAIN_GRAIN_PX / d_px)**3`` below it, to at most ``AXIS_ERROR_GAIN_MAX`` (the 0.5 measured
+#: at 400 px with 3.6 px grains, the former constant).
+AXIS_ERROR_GAIN = 0.1
+AXIS_GAIN_GRAIN_PX = 6.2
+AXIS_ERROR_GAIN_MAX = 0.5
+
+
+def axis_error_gain(grain_px: float) -> float:
+    """The axis term's gain for grains `grain_px` px across (:data:`AXIS_ERROR_GAIN`)."""
+    if not grain_px > 0:
+        return AXIS_ERROR_GAIN_MAX
+    small = AXIS_ERROR_GAIN * (AXIS_GAIN_GRAIN_PX / grain_px) ** 3
+    return float(min(AXIS_ERROR_GAIN_MAX, max(AXIS_ERROR_GAIN, small)))
 
 
 def calibration_error(
@@ -343,8 +360,11 @@ def calibration_error(
 
     A scale off by a fraction e puts each ring at a radius off by ``e r``, so omega is read
     off by ``|d omega / dr| e r`` (it matters in the shear zone; angles do not depend on the
-    scale). An axis off by ``a`` px makes each ring cut grains at radii ``r +- a`` and smears
-    its peak: ``AXIS_ERROR_GAIN |omega| a / r_px``.
+    scale). An axis off by ``a`` px shifts each ring by ``a |omega / r_px + d omega / d r_px|``
+    times the cosine of the angle to the offset; the ring reads the texture-weighted mean of
+    that, ``G a |omega / r_px + d omega / d r_px|`` with ``G`` from :func:`axis_error_gain` (the
+    first term in the rigid core, the second in the shear zone) and ``a = sqrt(2)`` times the
+    error of each component.
 
     Parameters
     ----------
@@ -355,7 +375,7 @@ def calibration_error(
     valid : ndarray, shape (n,)
         1 where `omega` is measured.
     grain_diameter_mm : float
-        Mean grain diameter (mm): the scale of the slope.
+        Mean grain diameter (mm): the scale of the slope, and (in px) of the axis term's gain.
     mm_per_px : float
         Scale (mm/px).
     scale_rel_err : float
@@ -375,7 +395,10 @@ def calibration_error(
     r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
     slope = _slope(edges_mm, omega, ok, grain_diameter_mm)
     e_scale = np.abs(slope) * r * scale_rel_err
-    e_axis = AXIS_ERROR_GAIN * np.abs(omega) * axis_err_px / (r / mm_per_px)
+    r_px = r / mm_per_px
+    gain = axis_error_gain(grain_diameter_mm / mm_per_px)
+    # the offset's size is sqrt(2) times the error of each component
+    e_axis = gain * np.sqrt(2.0) * axis_err_px * np.abs(omega / r_px + slope * mm_per_px)
     out[ok] = np.hypot(e_scale[ok], e_axis[ok])
     return out
 
