@@ -206,6 +206,23 @@ PIV = FileContract(
             "nonneg",
             False,
         ),
+        Attribute(
+            "calibration_scale_rel_err",
+            "1",
+            "standard error of mm_per_px, relative, carried into omega_err (0: given and "
+            "agreeing with the wall seen in the frames)",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "calibration_axis_err_px",
+            "px",
+            "standard error of each axis component, carried into omega_err (0: given and not "
+            "moved by the flow; the wall centre's error; for an axis the flow moved, its scatter "
+            "and 0.1 grain for the lamp-facing highlights)",
+            "nonneg",
+            False,
+        ),
     ),
 )
 
