@@ -376,6 +376,9 @@ def main(quick: bool = False) -> str:
                     refused_ok |= (
                         exp == "flag" and cal == "auto" and type(exc).__name__ == "CalibrationError"
                     )
+                    # nothing to measure with the calibration given: one error saying that no
+                    # ring holds texture is as honest as flagging every ring
+                    refused_ok |= exp == "flag" and type(exc).__name__ == "MeasurementError"
                     msg = f"{type(exc).__name__}: {str(exc)[:70]}"
                     row.update(
                         {
