@@ -145,6 +145,9 @@ class PivParams:
         -> 0.9-1.6e-3; ``bench/measured/2026-12-18/chord_criteria.md``); the
         resolution of omega(r) is then a grain, and rings closer than a grain have correlated
         errors. The kernel is the identity when the grains are at most two rings wide.
+    sampling_scatter : bool
+        Add to omega_err the error a ring's pixels make it read where the texture hardly moves
+        over the film, measured from its even and odd polar rows (:mod:`shearzone.piv.halves`).
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -182,6 +185,7 @@ class PivParams:
     texture_error_grain_px: float = 9.0
     texture_chord_error: float = 0.07
     grain_average: bool = True
+    sampling_scatter: bool = True
     omega0_radius_mm: float = OMEGA0_RADIUS_MM
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -261,6 +265,9 @@ class PivParams:
             "texture_chord_error must be >= 0",
         )
         _check(isinstance(self.grain_average, bool), "grain_average must be True or False")
+        _check(
+            isinstance(self.sampling_scatter, bool), "sampling_scatter must be True or False"
+        )
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

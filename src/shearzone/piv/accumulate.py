@@ -85,17 +85,20 @@ class FrameSpectra:
 
 @numba.njit(parallel=True, cache=True, fastmath=True, nogil=True)
 def _mac_multi(
-    cross, power, store, slot_a, target, slot_b, row_start, spec_offset, ring_offset, n_k
+    cross, cross_odd, power, store, slot_a, target, slot_b, row_start, spec_offset, ring_offset, n_k
 ):  # pragma: no cover - numba
     """For every pair j: cross[target[j]] += sum_rows conj(store[slot_a[j]]) store[slot_b];
-    and power += sum_rows |store[slot_b]|^2 (one pass over the current frame's spectrum)."""
+    the same over the odd rows of each ring into cross_odd (when it has rows); and power +=
+    sum_rows |store[slot_b]|^2 (one pass over the current frame's spectrum)."""
     n_rings = len(n_k)
     n_p = len(slot_a)
+    halves = cross_odd.shape[0] > 0
     for i in numba.prange(n_rings):
         nk = n_k[i]
         o = ring_offset[i]
         for row in range(row_start[i], row_start[i + 1]):
             s = spec_offset[row]
+            odd = halves and (row - row_start[i]) % 2 == 1
             yb = store[slot_b, s : s + nk]
             for k in range(nk):
                 y = yb[k]
@@ -103,12 +106,23 @@ def _mac_multi(
             for j in range(n_p):
                 xa = store[slot_a[j], s : s + nk]
                 cj = cross[target[j], o : o + nk]
-                for k in range(nk):
-                    x = xa[k]
-                    y = yb[k]
-                    cj[k] += complex(
-                        x.real * y.real + x.imag * y.imag, x.real * y.imag - x.imag * y.real
-                    )
+                if odd:
+                    cq = cross_odd[target[j], o : o + nk]
+                    for k in range(nk):
+                        x = xa[k]
+                        y = yb[k]
+                        c = complex(
+                            x.real * y.real + x.imag * y.imag, x.real * y.imag - x.imag * y.real
+                        )
+                        cj[k] += c
+                        cq[k] += c
+                else:
+                    for k in range(nk):
+                        x = xa[k]
+                        y = yb[k]
+                        cj[k] += complex(
+                            x.real * y.real + x.imag * y.imag, x.real * y.imag - x.imag * y.real
+                        )
 
 
 def accumulate_pairs(
@@ -119,6 +133,7 @@ def accumulate_pairs(
     target: np.ndarray,
     slot_b: int,
     grid,
+    cross_odd: np.ndarray | None = None,
 ) -> None:
     """Accumulate several pairs that share their later frame, and that frame's power, at once.
 
@@ -137,9 +152,14 @@ def accumulate_pairs(
     slot_b : int
         Store slot of the later (current) frame.
     grid : RingGrid
+    cross_odd : ndarray, shape of `cross`, optional
+        Accumulators of the odd polar rows of each ring alone (the second of every two rows).
     """
+    if cross_odd is None:
+        cross_odd = np.zeros((0, cross.shape[1]), dtype=cross.dtype)
     _mac_multi(
         cross,
+        cross_odd,
         power,
         store,
         np.asarray(slot_a, dtype=np.int64),
@@ -215,6 +235,10 @@ class RingAccumulator:
         Lags (frames of the sequence).
     cross : ndarray of complex128, shape (n_lags, n_blocks, n_ring_spec)
         Summed ``conj(A) B`` per ring (flat, offsets ``grid.ring_offset``).
+    cross_odd : ndarray of complex128, shape of `cross`
+        The same over the odd polar rows of each ring alone (the second of every two): with
+        the even rows (``cross - cross_odd``) two measurements of the same grains through
+        different pixels.
     n_pairs : ndarray of int, shape (n_lags, n_blocks)
     power : ndarray of float64, shape (n_ring_spec,)
         Mean power spectrum of one frame per ring.
@@ -224,6 +248,7 @@ class RingAccumulator:
     grid: RingGrid
     lags: np.ndarray
     cross: np.ndarray
+    cross_odd: np.ndarray
     n_pairs: np.ndarray
     power: np.ndarray
     n_frames: int
@@ -272,6 +297,7 @@ def accumulate_rings(
     # rounds at ~1e-7 of itself, far below the noise of any peak), returned as complex128: the
     # per-frame pass reads and writes half the bytes (measured 3.4 -> 2.3 ms a 2000 px frame)
     cross = np.zeros((len(sched), nb, nrs), dtype=np.complex64)
+    cross_odd = np.zeros_like(cross)
     n_pairs = np.zeros((len(sched), nb), dtype=np.int64)
     power = np.zeros(nrs, dtype=np.float64)
 
@@ -301,6 +327,7 @@ def accumulate_rings(
     slot_of: dict[int, int] = {}
     until: dict[int, int] = {}
     flat_cross = cross.reshape(len(sched) * nb, nrs)
+    flat_odd = cross_odd.reshape(len(sched) * nb, nrs)
     work = np.empty(grid.map_x.shape, dtype=np.float32)
     t = -1
     for t, frame in enumerate(frames):
@@ -321,7 +348,7 @@ def accumulate_rings(
                 slots.append(slot_of[tp])
                 targets.append(li * nb + b)
                 n_pairs[li, b] += 1
-        accumulate_pairs(flat_cross, power, store, slots, targets, sb, grid)
+        accumulate_pairs(flat_cross, power, store, slots, targets, sb, grid, cross_odd=flat_odd)
         if until_all[t] > t:
             slot_of[t] = sb
             until[t] = until_all[t]
@@ -338,6 +365,7 @@ def accumulate_rings(
         grid=grid,
         lags=np.array([s[0] for s in sched], dtype=np.int64),
         cross=cross.astype(np.complex128),
+        cross_odd=cross_odd.astype(np.complex128),
         n_pairs=n_pairs,
         power=power / n_frames,
         n_frames=n_frames,

@@ -32,6 +32,7 @@ from ._params import PivParams
 from .accumulate import FrameSpectra, accumulate_rings, single_threaded
 from .dataset import piv_dataset
 from .grain_average import grain_average
+from .halves import sampling_scatter
 from .omega0 import measure_omega0
 from .polar import polar_grid, ring_edges
 from .quantised import (
@@ -201,6 +202,20 @@ def measure_profile(
         )
     # the sense is voted by the significant rings: with their point-sampling error, so that a
     # ring near the axis whose block error is far too small cannot decide it alone
+    if p.sampling_scatter:
+        # where the texture hardly moves over the film, the error its pixels make is the same
+        # in every block (halves.py): measured from the even and odd polar rows
+        frozen = sampling_scatter(
+            acc,
+            rings.omega_img,
+            rings.lag,
+            rings.valid,
+            rings.texture.weights,
+            dt_s=dt,
+        )
+        frozen = np.where(np.isfinite(frozen), frozen, 0.0)
+        attrs["sampling_scatter_rings"] = int(np.sum(frozen > 0))
+        quant = frozen if quant is None else np.hypot(quant, frozen)
     vote_err = rings.omega_err if quant is None else np.hypot(rings.omega_err, quant)
     sense = rotation_sense(rings.omega_img, vote_err, rings.valid)
     omega = sense * rings.omega_img
