@@ -186,3 +186,40 @@ def test_texture_free_surface_refuses_calibration(tmp_path):
     # no grain texture: no edge of it to find; asking for the calibration beats guessing
     with pytest.raises(CalibrationError, match="center-px"):
         _calibrate_case(tmp_path, grains="flat", wall="bright", n_frames=3, seed=16)
+
+
+@pytest.mark.slow
+def test_frozen_texture_sampling_is_in_omega_err(tmp_path):
+    """A slow smooth bottom (amplitude 0.03, 60 frames, 800 x 600 px at 0.4 mm/px): the core's
+    texture moves about a pixel over the film, so the error its pixels make is the same in every
+    block. Without the even/odd-row estimate of it (``sampling_scatter=False``) 6.7-8.9 % of the
+    rings lay beyond 3 stated sigma (seeds 14 and 15); with it none may be beyond 3 sigma in more
+    than 5 % (the rule) and the RMS of z must stay at most 1.3 (criteria of 2026-12-23; 0.66-0.71
+    measured). The footage must show the failure without it: RMS z above 1.3."""
+    case = F.Case(
+        size_px=(800, 600),
+        mm_per_px=0.4,
+        amplitude=0.03,
+        n_frames=60,
+        R_s_mm=60.0,
+        delta_mm=10.0,
+        seed=14,
+    )
+    truth = F.render_case(case, tmp_path / "smooth")
+    out = {}
+    for on in (False, True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = run_piv(
+                tmp_path / "smooth",
+                center_px=truth.center_px,
+                mm_per_px=truth.mm_per_px,
+                sampling_scatter=on,
+                progress=False,
+            )
+        _, sel, valid, err = _errors(ds, truth)
+        z = err * abs(ds.attrs["omega_drive"]) / ds.omega_err.values
+        ok = sel & valid
+        out[on] = (float(np.sqrt(np.mean(z[ok] ** 2))), float(np.mean(np.abs(z[ok]) > 3)))
+    assert out[False][0] > 1.3, out  # the film exercises the failure
+    assert out[True][0] <= 1.3 and out[True][1] <= 0.05, out

@@ -196,8 +196,9 @@ def test_texture_error_grows_for_small_grains() -> None:
     assert p.texture_error_for(3.0) == p.texture_error_for(5.0)  # capped
 
 
-def _reference_accumulation(store, pairs, grid, n_targets):
-    """Plain numpy: per ring, sum over its rows of conj(A) B, and of |B|^2 of the later frames."""
+def _reference_accumulation(store, pairs, grid, n_targets, odd_only=False):
+    """Plain numpy: per ring, sum over its rows of conj(A) B (only the odd rows: the second of
+    every two, with `odd_only`), and of |B|^2 of the later frames."""
     nrs = int(grid.ring_offset[-1])
     cross = np.zeros((n_targets, nrs), complex)
     power = np.zeros(nrs)
@@ -206,6 +207,8 @@ def _reference_accumulation(store, pairs, grid, n_targets):
             nk = int(grid.n_k[i])
             o = int(grid.ring_offset[i])
             for row in range(int(grid.row_start[i]), int(grid.row_start[i + 1])):
+                if odd_only and (row - int(grid.row_start[i])) % 2 == 0:
+                    continue
                 s = int(grid.spec_offset[row])
                 a = store[a_slot, s : s + nk].astype(complex)
                 b = store[b_slot, s : s + nk].astype(complex)
@@ -242,6 +245,26 @@ def test_production_kernel_matches_numpy(rng: np.random.Generator) -> None:
     np.testing.assert_allclose(got_c, want_c, rtol=0, atol=1e-5 * scale)
     np.testing.assert_allclose(got_p, want_p, rtol=0, atol=1e-5 * want_p.max())
     assert np.abs(got_c[1]).max() > 0 and np.abs(got_c[2]).max() > 0  # every target was hit
+
+
+def test_odd_rows_are_accumulated_alone(rng: np.random.Generator) -> None:
+    """The odd rows' accumulator (the halves of halves.py) holds the same sums over the second
+    of every two rows of each ring, and the whole-ring accumulator is unchanged by it (same
+    float32 tolerance as above)."""
+    g = polar_grid((40.2, 39.7), 0.5, np.arange(0, 18.0, 1.5), (81, 81))
+    assert np.any(np.diff(g.row_start) >= 2)  # rings with two rows or more: halves exist
+    imgs = rng.random((3, 81, 81)).astype(np.float32)
+    store = np.stack([ring_spectra(im, g) for im in imgs])
+    nrs = int(g.ring_offset[-1])
+    got_c, got_odd, got_p = np.zeros((2, nrs), complex), np.zeros((2, nrs), complex), np.zeros(nrs)
+    accumulate_pairs(got_c, got_p, store, [0, 1], [0, 1], 2, g, cross_odd=got_odd)
+    pairs = [(0, 0, 2), (1, 1, 2)]
+    want_c, _ = _reference_accumulation(store, pairs, g, 2)
+    want_odd, _ = _reference_accumulation(store, pairs, g, 2, odd_only=True)
+    scale = np.abs(want_c).max()
+    np.testing.assert_allclose(got_c, want_c, rtol=0, atol=1e-5 * scale)
+    np.testing.assert_allclose(got_odd, want_odd, rtol=0, atol=1e-5 * scale)
+    assert 0 < np.abs(got_odd).max() < np.abs(got_c).max()
 
 
 def test_padded_table_and_direct_fft_match_plain_numpy(rng: np.random.Generator) -> None:

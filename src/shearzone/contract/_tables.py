@@ -223,6 +223,14 @@ PIV = FileContract(
             "nonneg",
             False,
         ),
+        Attribute(
+            "sampling_scatter_rings",
+            "1",
+            "rings whose omega_err holds the sampling scatter of frozen texture (their even and "
+            "odd polar rows disagree beyond their noise)",
+            "nonneg",
+            False,
+        ),
     ),
 )
 

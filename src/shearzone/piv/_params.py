@@ -265,9 +265,7 @@ class PivParams:
             "texture_chord_error must be >= 0",
         )
         _check(isinstance(self.grain_average, bool), "grain_average must be True or False")
-        _check(
-            isinstance(self.sampling_scatter, bool), "sampling_scatter must be True or False"
-        )
+        _check(isinstance(self.sampling_scatter, bool), "sampling_scatter must be True or False")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,
