@@ -215,12 +215,16 @@ def measure_profile(
         )
         frozen = np.where(np.isfinite(frozen), frozen, 0.0)
         attrs["sampling_scatter_rings"] = int(np.sum(frozen > 0))
-        quant = frozen if quant is None else np.hypot(quant, frozen)
+    else:
+        frozen = None
     vote_err = rings.omega_err if quant is None else np.hypot(rings.omega_err, quant)
     sense = rotation_sense(rings.omega_img, vote_err, rings.valid)
     omega = sense * rings.omega_img
-    errors = _with_quantisation(
-        ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw), quant
+    errors = _with_sampling(
+        _with_quantisation(
+            ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw), quant
+        ),
+        frozen,
     )
     # omega0's non-rigid correction fits the rings as independent: it gets them unaveraged
     omega_rings, errors_rings = omega, errors
@@ -231,8 +235,12 @@ def measure_profile(
         )
         if ga.kernel_mm > 0:
             omega, kernel_mm = ga.omega, ga.kernel_mm
-            errors = _with_quantisation(
-                ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw), quant
+            errors = _with_sampling(
+                _with_quantisation(
+                    ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw), quant
+                ),
+                # the pixels' scatter is independent from ring to ring: the average shrinks it
+                None if frozen is None else frozen * ga.noise_gain,
             )
     attrs["grain_average_mm"] = float(kernel_mm)
     om0 = measure_omega0(
@@ -286,6 +294,28 @@ def _with_quantisation(errors: RingErrors, quant: np.ndarray | None) -> RingErro
         np.hypot(errors.texture, quant),
         errors.calibration,
         np.hypot(errors.total, quant),
+    )
+
+
+def _with_sampling(errors: RingErrors, frozen: np.ndarray | None) -> RingErrors:
+    """`errors` whose texture term is at least `frozen`, the measured sampling scatter (rad/s
+    per ring, :func:`~shearzone.piv.halves.sampling_scatter`).
+
+    The even and odd rows of a ring differ by every error that stays with the same grains and
+    pixels through the film: the pixels' phases, and also the chords and highlights of grains
+    the texture term models. So the measured scatter is not added to that term but replaces it
+    where larger (a grain six rings wide: chords differ from row to row, and adding both would
+    count them twice).
+    """
+    if frozen is None:
+        return errors
+    excess = np.sqrt(np.maximum(frozen**2 - np.nan_to_num(errors.texture) ** 2, 0.0))
+    return RingErrors(
+        errors.blocks,
+        errors.grains,
+        np.hypot(errors.texture, excess),
+        errors.calibration,
+        np.hypot(errors.total, excess),
     )
 
 
