@@ -72,11 +72,15 @@ def test_grains_wider_than_a_ring_are_honest_and_were_not(tmp_path):
     # honest, not inflated into uselessness: the RMS z measured 1.00 here (0.62-1.09 over both
     # renderers at 10-20 px); below 0.4 the errors would be more than twice too large
     assert np.sqrt(np.mean(z**2)) > 0.4
-    # the footage is a hard case: with neither the chord term nor the grain average the rule
-    # fails on it (measured 17.8 %); 10 % is well clear of the 5 % rule and of that figure.
-    # (The grain average alone, with no chord term, passed it: 0 % beyond, 2026-12-18; the
-    # chord term is kept at its one-ring size, which makes the errors conservative there.)
-    z_old, _ = _z(tmp_path, truth, texture_chord_error=0.0, grain_average=False)
+    # the footage is a hard case: with none of the chord term, the grain average and the
+    # measured sampling scatter the rule fails on it (measured 17.8 %); 10 % is well clear of
+    # the 5 % rule and of that figure. (The grain average alone, with no chord term, passed it:
+    # 0 % beyond, 2026-12-18; the sampling scatter alone, whose even and odd rows see different
+    # chords, gave 5.6 %, 2026-12-23; the chord term is kept at its one-ring size, which makes
+    # the errors conservative there.)
+    z_old, _ = _z(
+        tmp_path, truth, texture_chord_error=0.0, grain_average=False, sampling_scatter=False
+    )
     assert np.mean(np.abs(z_old) > 3) > 0.10
 
 
