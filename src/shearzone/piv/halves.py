@@ -120,7 +120,19 @@ def sampling_scatter(
     if not raw:
         return np.where(valid == 1, 0.0, np.nan)
     q_all = float(np.nanmedian(q))
+    # the even rows lie a fraction of a pixel further in or out than the odd ones: where omega
+    # changes with r they differ by d omega / dr times that, the same in every block; it is the
+    # profile, not an error, and is taken off D (the slope from the measured rings)
+    r_px = np.array(
+        [np.mean(g.row_radius_px[g.row_start[i] : g.row_start[i + 1]]) for i in range(n)]
+    )
+    ok = valid == 1
+    slope = np.zeros(n)
+    if ok.sum() >= 3:
+        slope[ok] = np.gradient(omega_img[ok], r_px[ok])
     for i, (d, v_d, nb, t) in raw.items():
+        rows = g.row_radius_px[g.row_start[i] : g.row_start[i + 1]]
+        d -= slope[i] * (float(np.mean(rows[0::2])) - float(np.mean(rows[1::2]))) * t
         est[i] = (d * d - v_d / nb) / q_all / (t * t)
         est_sd[i] = np.sqrt(2.0) * (v_d / nb) / q_all / (t * t)
     out = np.where(valid == 1, 0.0, np.nan)
