@@ -235,7 +235,7 @@ class RingAccumulator:
         Lags (frames of the sequence).
     cross : ndarray of complex128, shape (n_lags, n_blocks, n_ring_spec)
         Summed ``conj(A) B`` per ring (flat, offsets ``grid.ring_offset``).
-    cross_odd : ndarray of complex128, shape of `cross`
+    cross_odd : ndarray of complex64, shape of `cross`
         The same over the odd polar rows of each ring alone (the second of every two): with
         the even rows (``cross - cross_odd``) two measurements of the same grains through
         different pixels.
@@ -365,7 +365,7 @@ def accumulate_rings(
         grid=grid,
         lags=np.array([s[0] for s in sched], dtype=np.int64),
         cross=cross.astype(np.complex128),
-        cross_odd=cross_odd.astype(np.complex128),
+        cross_odd=cross_odd,  # read at one lag per ring only (halves.py): kept complex64
         n_pairs=n_pairs,
         power=power / n_frames,
         n_frames=n_frames,
