@@ -235,7 +235,7 @@ class RingAccumulator:
         Lags (frames of the sequence).
     cross : ndarray of complex128, shape (n_lags, n_blocks, n_ring_spec)
         Summed ``conj(A) B`` per ring (flat, offsets ``grid.ring_offset``).
-    cross_odd : ndarray of complex64, shape of `cross`
+    cross_odd : ndarray of complex64, shape of `cross` (empty when not accumulated)
         The same over the odd polar rows of each ring alone (the second of every two): with
         the even rows (``cross - cross_odd``) two measurements of the same grains through
         different pixels.
@@ -262,6 +262,7 @@ def accumulate_rings(
     params: PivParams | None = None,
     progress: Progress | None = None,
     spectra: bool = False,
+    odd_rows: bool = True,
 ) -> RingAccumulator:
     """Accumulate the ensemble ring cross-spectra of a frame sequence (one pass, lazily).
 
@@ -280,6 +281,9 @@ def accumulate_rings(
     spectra : bool
         `frames` yields each frame's ring spectra (complex64, shape ``(grid.n_spec,)``), made
         elsewhere, e.g. in the frame-reading threads.
+    odd_rows : bool
+        Also accumulate each ring's odd polar rows alone (``cross_odd``, for
+        :mod:`~shearzone.piv.halves`); without it ``cross_odd`` is empty.
 
     Returns
     -------
@@ -297,7 +301,7 @@ def accumulate_rings(
     # rounds at ~1e-7 of itself, far below the noise of any peak), returned as complex128: the
     # per-frame pass reads and writes half the bytes (measured 3.4 -> 2.3 ms a 2000 px frame)
     cross = np.zeros((len(sched), nb, nrs), dtype=np.complex64)
-    cross_odd = np.zeros_like(cross)
+    cross_odd = np.zeros_like(cross) if odd_rows else np.zeros((0, 0, nrs), dtype=cross.dtype)
     n_pairs = np.zeros((len(sched), nb), dtype=np.int64)
     power = np.zeros(nrs, dtype=np.float64)
 
@@ -327,7 +331,7 @@ def accumulate_rings(
     slot_of: dict[int, int] = {}
     until: dict[int, int] = {}
     flat_cross = cross.reshape(len(sched) * nb, nrs)
-    flat_odd = cross_odd.reshape(len(sched) * nb, nrs)
+    flat_odd = cross_odd.reshape(-1, nrs)
     work = np.empty(grid.map_x.shape, dtype=np.float32)
     t = -1
     for t, frame in enumerate(frames):

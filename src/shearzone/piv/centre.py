@@ -89,7 +89,7 @@ def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, rin
     )
     strips = [unwrap_polar(f, grid) for f in sub]  # each frame sampled once, for both uses
     with single_threaded():
-        acc = accumulate_rings(iter(strips), grid, n, params=p)
+        acc = accumulate_rings(iter(strips), grid, n, params=p, odd_rows=False)
     res = measure_rings(acc, dt_s=1.0, params=p)
     r_px = grid.centers_mm / mm_per_px
     # one lag for all: the longest one that most valid rings chose

@@ -92,6 +92,8 @@ def sampling_scatter(
     """
     g = acc.grid
     n = g.n_rings
+    if acc.cross_odd.size == 0:  # accumulated without its odd rows
+        return np.where(valid == 1, 0.0, np.nan)
     lag_index = {int(v): k for k, v in enumerate(acc.lags)}
     est = np.full(n, np.nan)  # sampling variance of omega (rad/s)^2, one draw per ring
     est_sd = np.full(n, np.nan)

@@ -221,9 +221,7 @@ def measure_profile(
     sense = rotation_sense(rings.omega_img, vote_err, rings.valid)
     omega = sense * rings.omega_img
     errors = _with_sampling(
-        _with_quantisation(
-            ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw), quant
-        ),
+        _plus_texture(ring_errors(edges, omega, rings.omega_err, rings.valid, **err_kw), quant),
         frozen,
     )
     # omega0's non-rigid correction fits the rings as independent: it gets them unaveraged
@@ -236,7 +234,7 @@ def measure_profile(
         if ga.kernel_mm > 0:
             omega, kernel_mm = ga.omega, ga.kernel_mm
             errors = _with_sampling(
-                _with_quantisation(
+                _plus_texture(
                     ring_errors(edges, omega, ga.err_blocks, rings.valid, **err_kw), quant
                 ),
                 # the pixels' scatter is independent from ring to ring: the average shrinks it
@@ -284,8 +282,9 @@ def measure_profile(
     )
 
 
-def _with_quantisation(errors: RingErrors, quant: np.ndarray | None) -> RingErrors:
-    """`errors` with the point-sampling error `quant` (rad/s per ring) in its texture term."""
+def _plus_texture(errors: RingErrors, quant: np.ndarray | None) -> RingErrors:
+    """`errors` with `quant` (rad/s per ring) added in quadrature to its texture term and total:
+    the point-sampling error, or the sampling scatter's excess (:func:`_with_sampling`)."""
     if quant is None:
         return errors
     return RingErrors(
@@ -305,18 +304,12 @@ def _with_sampling(errors: RingErrors, frozen: np.ndarray | None) -> RingErrors:
     pixels through the film: the pixels' phases, and also the chords and highlights of grains
     the texture term models. So the measured scatter is not added to that term but replaces it
     where larger (a grain six rings wide: chords differ from row to row, and adding both would
-    count them twice).
+    count them twice): only its excess over the term is added.
     """
     if frozen is None:
         return errors
     excess = np.sqrt(np.maximum(frozen**2 - np.nan_to_num(errors.texture) ** 2, 0.0))
-    return RingErrors(
-        errors.blocks,
-        errors.grains,
-        np.hypot(errors.texture, excess),
-        errors.calibration,
-        np.hypot(errors.total, excess),
-    )
+    return _plus_texture(errors, excess)
 
 
 def _report(rings: RingProfile) -> None:
