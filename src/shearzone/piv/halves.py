@@ -18,21 +18,80 @@ the halves to the ring, and the sampling part is mapped the same way: the ring's
 variance is ``(D^2 - var_blocks(D) / n_blocks) / q`` (q = 4 for independent halves of equal
 weight). One ring's estimate is a single draw; it is averaged over neighbouring rings and kept
 only where it stands clear of its own noise.
+
+The central disk (omega0) is one peak over its rings, weighed by their texture energy, so its
+sampling error is the weighted mean of independent ring errors (:meth:`SamplingScatter.disk`).
+There the rings' estimates are pooled in the pixels' units, not in omega's: a ring's shift
+error from the pixels' phases falls as one over the square root of the pixels it samples
+(``N``), so ``var(omega) N r^2`` is the same for every ring and its mean over the disk's rings is
+a far steadier draw than any one ring; pooled in omega's units (as for the rings, whose radius
+changes little over +-3 rings) the innermost ring of 25 px would set the whole disk's error.
+Measured on the independent renderer's smooth bottom (800 x 600 px, 0.4 mm/px, 150 frames;
+26 films): without this term omega0 read 3 % RMS off against a stated 1.3 %, 4 of 26 beyond 3
+sigma (z to 5.1).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
 from .accumulate import RingAccumulator
 from .correlation import refine_peaks_grid
 
-__all__ = ["sampling_scatter"]
+__all__ = ["SamplingScatter", "sampling_scatter"]
 
 #: Rings on each side whose estimates are averaged (the sampling scatter changes slowly with r).
 POOL_RINGS = 3
 #: An averaged estimate is kept when it exceeds this many of its own standard errors.
 MIN_SIGNIFICANCE = 2.0
+
+
+@dataclass(frozen=True)
+class SamplingScatter:
+    """The sampling scatter of the rings, and what it makes of the central disk.
+
+    Attributes
+    ----------
+    rings : ndarray, shape (n_rings,)
+        Per ring the standard error of omega from its pixels' sampling (rad/s): averaged over
+        +-:data:`POOL_RINGS` rings, 0 where not clear of its noise, NaN where not valid.
+    variance, variance_sd : ndarray, shape (n_rings,)
+        Per ring one draw of that error's square and the draw's standard error ((rad/s)^2);
+        NaN where none.
+    pixels_r2 : ndarray, shape (n_rings,)
+        Per ring its polar samples times its mean radius squared (px^2): the sampling variance
+        of omega times this is the same for every ring.
+    """
+
+    rings: np.ndarray
+    variance: np.ndarray
+    variance_sd: np.ndarray
+    pixels_r2: np.ndarray
+
+    def disk(self, kappa: np.ndarray) -> float:
+        """Sampling error of the central disk's rigid peak (rad/s), whose rings weigh by `kappa`.
+
+        The draws of the disk's rings (``kappa > 0``) and of :data:`POOL_RINGS` rings beyond it
+        are pooled as ``variance * pixels_r2`` (module notes) and mapped back to each ring; the
+        disk's error is their weighted mean's. 0 where the pool is not clear of its noise.
+        """
+        kappa = np.asarray(kappa, dtype=float)
+        inner = np.flatnonzero(kappa > 0)
+        if inner.size == 0 or kappa.sum() <= 0:
+            return 0.0
+        pool = np.arange(min(int(inner.max()) + POOL_RINGS + 1, len(self.variance)))
+        pool = pool[np.isfinite(self.variance[pool])]
+        if pool.size == 0:
+            return 0.0
+        k_b = self.variance[pool] * self.pixels_r2[pool]
+        k_mean = float(np.mean(k_b))
+        k_sd = float(np.sqrt(np.sum((self.variance_sd[pool] * self.pixels_r2[pool]) ** 2)))
+        if not k_mean > MIN_SIGNIFICANCE * k_sd / pool.size:
+            return 0.0
+        w = kappa[inner] / kappa.sum()
+        return float(np.sqrt(k_mean * np.sum(w**2 / self.pixels_r2[inner])))
 
 
 def _ring_halves(acc: RingAccumulator, i: int, li: int, weights: np.ndarray, phi0: float):
@@ -66,7 +125,7 @@ def sampling_scatter(
     weights: list[np.ndarray],
     *,
     dt_s: float,
-) -> np.ndarray:
+) -> SamplingScatter:
     """Standard error of each ring's omega from its pixels' sampling (see the module notes).
 
     Parameters
@@ -86,14 +145,21 @@ def sampling_scatter(
 
     Returns
     -------
-    ndarray, shape (n_rings,)
-        The error (rad/s), 0 where it is not clear of its noise or a ring has one polar row,
-        NaN where not valid.
+    SamplingScatter
+        Its ``rings``: the error (rad/s), 0 where it is not clear of its noise or a ring has one
+        polar row, NaN where not valid.
     """
     g = acc.grid
     n = g.n_rings
+    r_px = np.array(
+        [np.mean(g.row_radius_px[g.row_start[i] : g.row_start[i + 1]]) for i in range(n)]
+    )
+    pixels_r2 = np.asarray(g.n_rows, dtype=float) * np.asarray(g.n_theta, dtype=float) * r_px**2
+    none = SamplingScatter(
+        np.where(valid == 1, 0.0, np.nan), np.full(n, np.nan), np.full(n, np.nan), pixels_r2
+    )
     if acc.cross_odd.size == 0:  # accumulated without its odd rows
-        return np.where(valid == 1, 0.0, np.nan)
+        return none
     lag_index = {int(v): k for k, v in enumerate(acc.lags)}
     est = np.full(n, np.nan)  # sampling variance of omega (rad/s)^2, one draw per ring
     est_sd = np.full(n, np.nan)
@@ -120,14 +186,11 @@ def sampling_scatter(
         q[i] = v_d / s_f
         raw[i] = (d, v_d, float(nb), t)
     if not raw:
-        return np.where(valid == 1, 0.0, np.nan)
+        return none
     q_all = float(np.nanmedian(q))
     # the even rows lie a fraction of a pixel further in or out than the odd ones: where omega
     # changes with r they differ by d omega / dr times that, the same in every block; it is the
     # profile, not an error, and is taken off D (the slope from the measured rings)
-    r_px = np.array(
-        [np.mean(g.row_radius_px[g.row_start[i] : g.row_start[i + 1]]) for i in range(n)]
-    )
     ok = valid == 1
     slope = np.zeros(n)
     if ok.sum() >= 3:
@@ -147,4 +210,4 @@ def sampling_scatter(
         sd = float(np.sqrt(np.sum(est_sd[near] ** 2))) / near.size
         if mean > MIN_SIGNIFICANCE * sd:
             out[i] = np.sqrt(mean)
-    return out
+    return SamplingScatter(out, est, est_sd, pixels_r2)

@@ -28,12 +28,13 @@ import numpy as np
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
-from .quantised import LOCK_SHIFT_PX, disk_quantisation_error, lag_shift_px
+from .halves import SamplingScatter
+from .quantised import LOCK_SHIFT_PX, lag_shift_px
 from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
 from .uncertainty import combined_texture_error
 
-__all__ = ["DiskPeak", "Omega0", "disk_peak", "measure_omega0", "nonrigid_correction"]
+__all__ = ["DiskPeak", "Omega0", "disk_error", "disk_peak", "measure_omega0", "nonrigid_correction"]
 
 
 @dataclass(frozen=True)
@@ -135,6 +136,21 @@ def disk_peak(
     )
 
 
+def disk_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
+    """The error of the central disk's rigid peak made by errors independent from ring to ring.
+
+    The peak weighs its rings by `kappa` (:attr:`DiskPeak.kappa`), so an error ``ring_err``
+    (rad/s per ring) that is independent between rings (each samples its own pixels) enters as
+    the weighted mean's: ``sqrt(sum(w_i^2 e_i^2))`` with ``w = kappa / sum(kappa)``. Rings with a
+    NaN error do not count; 0 without weights.
+    """
+    k = np.where(np.isfinite(ring_err), np.asarray(kappa, dtype=float), 0.0)
+    if k.sum() <= 0:
+        return 0.0
+    wts = k / k.sum()
+    return float(np.sqrt(np.sum((wts * np.where(np.isfinite(ring_err), ring_err, 0.0)) ** 2)))
+
+
 def nonrigid_correction(
     edges_mm: np.ndarray,
     omega: np.ndarray,
@@ -144,7 +160,7 @@ def nonrigid_correction(
     *,
     radius_mm: float = 5.0,
     fit_radius_mm: float = 11.0,
-) -> tuple[float, float]:
+) -> tuple[float, float, np.ndarray]:
     """What to add to the rigid-disk omega0 to make it the area-weighted mean over the disk.
 
     The rigid-disk peak weights each ring by `kappa` (its angular texture energy, growing as
@@ -157,23 +173,32 @@ def nonrigid_correction(
     -------
     correction, error : float
         In the units of `omega`; (0, 0) when fewer than four rings can be fitted.
+    influence : ndarray, shape (n_rings,)
+        The correction's derivative with respect to each ring's omega (1; 0 outside the fit):
+        the correction is ``influence @ omega``, so an error ``e_i`` of the rings moves it by
+        ``influence @ e``.
     """
     r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    none = (0.0, 0.0, np.zeros(len(r)))
     ok = (valid == 1) & (r < fit_radius_mm) & np.isfinite(omega) & (omega_err > 0)
     if ok.sum() < 4 or kappa.sum() <= 0:
-        return 0.0, 0.0
+        return none
     basis = np.column_stack([np.ones_like(r), r**2, r**4])
     wts = 1.0 / omega_err[ok] ** 2
     a = basis[ok] * np.sqrt(wts)[:, None]
-    y = omega[ok] * np.sqrt(wts)
-    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
     cov = np.linalg.pinv(a.T @ a)
     inner = edges_mm[1:] <= radius_mm + 1e-9
     area = np.where(inner, edges_mm[1:] ** 2 - edges_mm[:-1] ** 2, 0.0)
     if area.sum() <= 0:
-        return 0.0, 0.0
+        return none
     g = (area / area.sum() - kappa / kappa.sum()) @ basis  # linear functional on the coefficients
-    return float(g @ coef), float(np.sqrt(max(g @ cov @ g, 0.0)))
+    influence = np.zeros(len(r))
+    influence[ok] = (basis[ok] @ (cov @ g)) * wts  # g @ coef, coef = cov A^T W omega
+    return (
+        float(influence[ok] @ omega[ok]),
+        float(np.sqrt(max(g @ cov @ g, 0.0))),
+        influence,
+    )
 
 
 @dataclass(frozen=True)
@@ -185,8 +210,9 @@ class Omega0:
     omega0 : float
         Mean angular velocity within ``omega0_radius_mm`` of the axis (rad/s); NaN if not measured.
     omega0_err : float
-        Its standard error: blocks, texture, the non-rigid correction and (point-sampled
-        footage) the disk's quantisation error in quadrature (rad/s).
+        Its standard error: blocks, texture (or the disk's sampling scatter where larger), the
+        non-rigid correction with its covariance with the peak, and (point-sampled footage)
+        the disk's quantisation error, in quadrature (rad/s).
     lag : int
         Lag of the rigid-disk peak (frames of the sequence).
     correction, correction_err : float
@@ -219,6 +245,8 @@ def measure_omega0(
     texture_fraction: float,
     texture_grain_mm: float | None = None,
     quantisation_err: np.ndarray | None = None,
+    sampling: SamplingScatter | None = None,
+    calibration_err: np.ndarray | None = None,
     params: PivParams | None = None,
 ) -> Omega0:
     """omega0 from the rigid-disk peak, corrected to the area-weighted mean of the disk.
@@ -247,6 +275,14 @@ def measure_omega0(
         :func:`~shearzone.piv.quantised.quantisation_error`); the disk's, its rings weighed as
         in the peak, is added, with the peak locking at the disk's lag
         (:func:`~shearzone.piv.quantised.peak_lock_error`). None: the frames change smoothly.
+    sampling : SamplingScatter, optional
+        The rings' sampling scatter, from their even and odd polar rows
+        (:func:`~shearzone.piv.halves.sampling_scatter`). The disk's
+        (:meth:`~shearzone.piv.halves.SamplingScatter.disk`) sets the texture term where
+        larger, as a ring's does. None: not measured.
+    calibration_err : ndarray, optional
+        The part of `omega_err` common to all rings (the calibration's), left out of the
+        covariance of the peak with the non-rigid correction. None: all of it independent.
     params : PivParams, optional
 
     Returns
@@ -255,7 +291,7 @@ def measure_omega0(
     """
     p = params or PivParams()
     pk = disk_peak(acc, tex, dt_s=dt_s, params=p)
-    corr, corr_err = nonrigid_correction(
+    corr, corr_err, influence = nonrigid_correction(
         acc.grid.edges_mm,
         omega,
         omega_err,
@@ -278,6 +314,11 @@ def measure_omega0(
             texture_grain_mm=texture_grain_mm,
         )
     )
+    if sampling is not None:
+        # where the disk's texture hardly moves over the film its pixels' error is the same in
+        # every block; the halves see it, and also the chords the texture term models: the
+        # larger of the two, not their sum (as for a ring, profile._with_sampling)
+        e_tex = max(e_tex, sampling.disk(pk.kappa))
     e_q = 0.0
     if quantisation_err is not None:
         # point-sampled: a disk whose texture moves under LOCK_SHIFT_PX in its lag is peak
@@ -288,6 +329,17 @@ def measure_omega0(
         )
         if shift < LOCK_SHIFT_PX:
             return Omega0(np.nan, np.nan, pk.lag, corr, corr_err, pk, peak_locked=True)
-        e_q = disk_quantisation_error(quantisation_err, pk.kappa)
-    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2))
+        e_q = disk_error(quantisation_err, pk.kappa)
+    # the correction reads the disk's rings too, so its error and the peak's are correlated:
+    # their covariance through the rings' independent errors (the calibration's is common to
+    # all rings, and a common change of omega does not move the correction)
+    cross = 0.0
+    if pk.kappa.sum() > 0:
+        ind = omega_err**2
+        if calibration_err is not None:
+            ind = np.maximum(ind - calibration_err**2, 0.0)
+        both = np.isfinite(ind) & (pk.kappa > 0)
+        cross = float(np.sum(pk.kappa[both] / pk.kappa.sum() * influence[both] * ind[both]))
+    var = pk.omega_err**2 + e_tex**2 + corr_err**2 + 2 * cross + e_q**2
+    err = float(np.sqrt(max(var, pk.omega_err**2 + e_q**2)))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)

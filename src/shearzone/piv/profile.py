@@ -205,7 +205,7 @@ def measure_profile(
     if p.sampling_scatter:
         # where the texture hardly moves over the film, the error its pixels make is the same
         # in every block (halves.py): measured from the even and odd polar rows
-        frozen = sampling_scatter(
+        scatter = sampling_scatter(
             acc,
             rings.omega_img,
             rings.lag,
@@ -213,10 +213,10 @@ def measure_profile(
             rings.texture.weights,
             dt_s=dt,
         )
-        frozen = np.where(np.isfinite(frozen), frozen, 0.0)
+        frozen = np.where(np.isfinite(scatter.rings), scatter.rings, 0.0)
         attrs["sampling_scatter_rings"] = int(np.sum(frozen > 0))
     else:
-        frozen = None
+        scatter = frozen = None
     vote_err = rings.omega_err if quant is None else np.hypot(rings.omega_err, quant)
     sense = rotation_sense(rings.omega_img, vote_err, rings.valid)
     omega = sense * rings.omega_img
@@ -253,6 +253,8 @@ def measure_profile(
         texture_fraction=p.texture_error_for(grain_px),
         texture_grain_mm=grain_px * mm_per_px,
         quantisation_err=binomial,
+        sampling=scatter,
+        calibration_err=errors_rings.calibration,
         params=p,
     )
     attrs["omega0_peak_locked"] = int(om0.peak_locked)

@@ -40,7 +40,6 @@ from .frames import frames_at
 __all__ = [
     "TextureJumps",
     "candidate_frames",
-    "disk_quantisation_error",
     "lag_shift_px",
     "peak_lock_error",
     "quantisation_error",
@@ -259,16 +258,6 @@ def quantisation_error(
     r_px = np.asarray(r_mm, dtype=float) / mm_per_px
     n_e = _edges(r_px, grain_px, ring_width_mm / mm_per_px)
     return 0.5 / np.sqrt(n_e) / (r_px * span_s)
-
-
-def disk_quantisation_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
-    """The same error of the central disk's rigid peak, whose rings weigh by `kappa`: the
-    weighted mean of independent ring errors `ring_err` (rad/s); 0 without weights."""
-    k = np.where(np.isfinite(ring_err), np.asarray(kappa, dtype=float), 0.0)
-    if k.sum() <= 0:
-        return 0.0
-    wts = k / k.sum()
-    return float(np.sqrt(np.sum((wts * np.where(np.isfinite(ring_err), ring_err, 0.0)) ** 2)))
 
 
 def lag_shift_px(omega, r_mm, lag_s, *, mm_per_px: float):
