@@ -223,3 +223,37 @@ def test_frozen_texture_sampling_is_in_omega_err(tmp_path):
         out[on] = (float(np.sqrt(np.mean(z[ok] ** 2))), float(np.mean(np.abs(z[ok]) > 3)))
     assert out[False][0] > 1.3, out  # the film exercises the failure
     assert out[True][0] <= 1.3 and out[True][1] <= 0.05, out
+
+
+@pytest.mark.slow
+def test_frozen_texture_sampling_is_in_omega0_err(tmp_path):
+    """The same slow smooth bottom, seed 15: the 5 mm disk's texture moves about 0.1 px over the
+    60 frames, and omega0 read 14.5 % high at z = +4.7 before the disk carried its rings'
+    sampling scatter (+5.1 with ``sampling_scatter=False`` now; +1.8 with it). Over 26 films of
+    150 frames omega0 had been 4 in 26 beyond 3 sigma (criteria of 2026-12-23,
+    bench/measured/2026-12-23/omega0_sampling_criteria.md)."""
+    case = F.Case(
+        size_px=(800, 600),
+        mm_per_px=0.4,
+        amplitude=0.03,
+        n_frames=60,
+        R_s_mm=60.0,
+        delta_mm=10.0,
+        seed=15,
+    )
+    truth = F.render_case(case, tmp_path / "smooth")
+    z = {}
+    for on in (False, True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = run_piv(
+                tmp_path / "smooth",
+                center_px=truth.center_px,
+                mm_per_px=truth.mm_per_px,
+                sampling_scatter=on,
+                progress=False,
+            )
+        om = abs(ds.attrs["omega_drive"])
+        z[on] = (float(ds.omega0_norm) - truth.omega0_norm) * om / float(ds.omega0_err)
+    assert abs(z[False]) > 3, z  # the film exercises the failure
+    assert abs(z[True]) <= 3, z

@@ -1,0 +1,100 @@
+"""omega0's error parts, checked against the errors they say they cover (drawn, not footage).
+
+The disk's peak is a weighted mean of its rings (``DiskPeak.kappa``), so each error part can be
+drawn exactly: rings with independent Gaussian errors of known size, many times over, and the
+stated error compared with the scatter it produces. Tolerances are set by the number of draws.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from shearzone.piv.halves import SamplingScatter
+from shearzone.piv.omega0 import disk_error, nonrigid_correction
+
+EDGES = np.arange(0.0, 12.0, 1.0)  # 1 mm rings, as PivParams' default
+R = 0.5 * (EDGES[:-1] + EDGES[1:])
+#: the peak's weights: texture energy ~ r^2 times the disk's taper (4-6 mm), as disk_peak does
+KAPPA = R**2 * np.clip((6.0 - R) / 2.0, 0.0, 1.0)
+#: ring errors growing towards the axis, as a ring's pixels fall (1/r)
+SIGMA = 0.01 / R
+N_DRAWS = 4000  # the variance of N_DRAWS draws is known to sqrt(2 / N_DRAWS) = 2.2 %
+
+
+def _draws(rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    """Per draw: the disk's peak (the kappa-weighted mean) and its non-rigid correction."""
+    w = KAPPA / KAPPA.sum()
+    valid = np.ones(len(R), dtype=int)
+    peak, corr = np.empty(N_DRAWS), np.empty(N_DRAWS)
+    for k in range(N_DRAWS):
+        omega = 1.0 + SIGMA * rng.standard_normal(len(R))
+        peak[k] = w @ omega
+        corr[k] = nonrigid_correction(EDGES, omega, SIGMA, valid, KAPPA)[0]
+    return peak, corr
+
+
+def test_correction_is_its_influence_on_the_rings():
+    # the correction is linear in the rings' omega: influence @ omega, to rounding
+    rng = np.random.default_rng(1)
+    omega = 1.0 + 0.1 * R**2 / 100 + 0.01 * rng.standard_normal(len(R))
+    valid = np.ones(len(R), dtype=int)
+    valid[-1] = 0
+    corr, _, influence = nonrigid_correction(EDGES, omega, SIGMA, valid, KAPPA)
+    assert influence[-1] == 0.0
+    assert corr == pytest.approx(float(influence @ np.where(valid == 1, omega, 0.0)), abs=1e-12)
+    # a rigid centre needs no correction: the influence sums to zero over the rings
+    assert float(influence.sum()) == pytest.approx(0.0, abs=1e-9)
+
+
+def test_omega0_error_with_the_covariance_is_the_error_it_makes():
+    """peak + correction scatters as the stated variance with the covariance term; without it
+    the variance is understated (the test can tell the two apart)."""
+    peak, corr = _draws(np.random.default_rng(2))
+    valid = np.ones(len(R), dtype=int)
+    omega = np.ones(len(R))
+    _, corr_err, influence = nonrigid_correction(EDGES, omega, SIGMA, valid, KAPPA)
+    w = KAPPA / KAPPA.sum()
+    var_peak = disk_error(SIGMA, KAPPA) ** 2
+    cross = float(np.sum(w * influence * SIGMA**2))
+    actual = float(np.var(peak + corr))
+    assert actual == pytest.approx(var_peak + corr_err**2 + 2 * cross, rel=0.08)  # 3.5 sigma
+    assert cross > 0 and actual > 1.15 * (var_peak + corr_err**2)
+
+
+def test_disk_sampling_error_pools_rings_in_pixel_units():
+    # exact draws: var(omega) N r^2 the same K on every ring -> the weighted mean's error
+    pixels_r2 = 2 * (2 * np.pi * R / 0.4) * (R / 0.4) ** 2  # two rows of samples, r in px
+    k_true = 3e-3
+    var = k_true / pixels_r2
+    ss = SamplingScatter(np.zeros(len(R)), var, 0.01 * var, pixels_r2)
+    w = KAPPA / KAPPA.sum()
+    inner = KAPPA > 0
+    want = np.sqrt(k_true * np.sum(w[inner] ** 2 / pixels_r2[inner]))
+    assert ss.disk(KAPPA) == pytest.approx(want, rel=1e-12)
+    # not clear of its noise: 0, as a ring's
+    assert SamplingScatter(np.zeros(len(R)), var, 10 * var, pixels_r2).disk(KAPPA) == 0.0
+    # a ring whose draw is missing (one polar row) leaves the pool, not the disk
+    var_nan = var.copy()
+    var_nan[2] = np.nan
+    ss_nan = SamplingScatter(np.zeros(len(R)), var_nan, 0.01 * var_nan, pixels_r2)
+    assert ss_nan.disk(KAPPA) == pytest.approx(want, rel=1e-12)
+
+
+def test_disk_sampling_error_covers_the_error_it_makes():
+    """Each ring's sampling error is one Gaussian draw; its one-draw variance estimate (the
+    square of an independent draw of the same size, as the even-minus-odd rows give) feeds the
+    pool. Over many discs the peak's error over the stated one: RMS near 1 and at most 5 %
+    beyond 3 (the rule); the pool of 9 draws makes z t-like (1.5 % beyond 3 for 9 degrees)."""
+    rng = np.random.default_rng(3)
+    pixels_r2 = 2 * (2 * np.pi * R / 0.4) * (R / 0.4) ** 2
+    sd = np.sqrt(2e-3 / pixels_r2)
+    w = KAPPA / KAPPA.sum()
+    z = np.empty(N_DRAWS)
+    for k in range(N_DRAWS):
+        err = sd * rng.standard_normal(len(R))
+        draw = (sd * rng.standard_normal(len(R))) ** 2
+        ss = SamplingScatter(np.zeros(len(R)), draw, 1e-3 * draw, pixels_r2)
+        z[k] = (w @ err) / ss.disk(KAPPA)
+    assert 0.9 < np.sqrt(np.mean(z**2)) < 1.35  # t with ~9 degrees: RMS sqrt(9/7) = 1.13
+    assert np.mean(np.abs(z) > 3) < 0.05
