@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from shearzone.piv.halves import SamplingScatter
-from shearzone.piv.omega0 import disk_error, nonrigid_correction
+from shearzone.piv.omega0 import correction_gain, disk_error, nonrigid_correction
 
 EDGES = np.arange(0.0, 12.0, 1.0)  # 1 mm rings, as PivParams' default
 R = 0.5 * (EDGES[:-1] + EDGES[1:])
@@ -47,19 +47,21 @@ def test_correction_is_its_influence_on_the_rings():
     assert float(influence.sum()) == pytest.approx(0.0, abs=1e-9)
 
 
-def test_omega0_error_with_the_covariance_is_the_error_it_makes():
-    """peak + correction scatters as the stated variance with the covariance term; without it
-    the variance is understated (the test can tell the two apart)."""
+def test_omega0_error_with_the_correction_is_the_error_it_makes():
+    """peak + correction scatters as the peak's variance times correction_gain; the peak's and
+    the correction's variances added as if independent understate it (the test can tell)."""
     peak, corr = _draws(np.random.default_rng(2))
     valid = np.ones(len(R), dtype=int)
-    omega = np.ones(len(R))
-    _, corr_err, influence = nonrigid_correction(EDGES, omega, SIGMA, valid, KAPPA)
-    w = KAPPA / KAPPA.sum()
+    _, corr_err, influence = nonrigid_correction(EDGES, np.ones(len(R)), SIGMA, valid, KAPPA)
     var_peak = disk_error(SIGMA, KAPPA) ** 2
-    cross = float(np.sum(w * influence * SIGMA**2))
+    assert float(np.var(peak)) == pytest.approx(var_peak, rel=0.08)  # 3.5 sigma of the draws
     actual = float(np.var(peak + corr))
-    assert actual == pytest.approx(var_peak + corr_err**2 + 2 * cross, rel=0.08)  # 3.5 sigma
-    assert cross > 0 and actual > 1.15 * (var_peak + corr_err**2)
+    gain = correction_gain(KAPPA, influence, SIGMA**2)
+    assert actual == pytest.approx(var_peak * gain, rel=0.08)
+    assert actual > 1.15 * (var_peak + corr_err**2)
+    # the ratio needs only the rings' relative errors
+    assert correction_gain(KAPPA, influence, 7.0 * SIGMA**2) == pytest.approx(gain, rel=1e-12)
+    assert correction_gain(KAPPA, np.zeros(len(R)), SIGMA**2) == 1.0
 
 
 def test_disk_sampling_error_pools_rings_in_pixel_units():

@@ -34,7 +34,15 @@ from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
 from .uncertainty import combined_texture_error
 
-__all__ = ["DiskPeak", "Omega0", "disk_error", "disk_peak", "measure_omega0", "nonrigid_correction"]
+__all__ = [
+    "DiskPeak",
+    "Omega0",
+    "correction_gain",
+    "disk_error",
+    "disk_peak",
+    "measure_omega0",
+    "nonrigid_correction",
+]
 
 
 @dataclass(frozen=True)
@@ -201,6 +209,32 @@ def nonrigid_correction(
     )
 
 
+def correction_gain(kappa: np.ndarray, influence: np.ndarray, ring_var: np.ndarray) -> float:
+    """How much the non-rigid correction multiplies the variance of the rigid-disk peak.
+
+    The peak is the weighted mean ``w @ omega`` of its rings (``w = kappa / sum(kappa)``) and
+    the correction ``influence @ omega`` (:func:`nonrigid_correction`), so omega0 is
+    ``(w + influence) @ omega``. With independent ring errors of variance `ring_var` its
+    variance is ``sum((w + influence)^2 ring_var)``: the peak's ``sum(w^2 ring_var)`` times
+    the ratio returned here. Only the rings' relative errors enter, so the ratio holds for the
+    peak's own error (its blocks and texture terms), whatever the rings' absolute level.
+
+    Returns
+    -------
+    float
+        The ratio (1); 1 without weights or without a correction.
+    """
+    kappa = np.asarray(kappa, dtype=float)
+    ok = np.isfinite(ring_var) & np.isfinite(influence)
+    if kappa.sum() <= 0 or not np.any(influence[ok]):
+        return 1.0
+    w = kappa / kappa.sum()
+    peak = float(np.sum(w[ok] ** 2 * ring_var[ok]))
+    if peak <= 0:
+        return 1.0
+    return float(np.sum((w[ok] + influence[ok]) ** 2 * ring_var[ok])) / peak
+
+
 @dataclass(frozen=True)
 class Omega0:
     """omega0 in the driving sense, and its parts.
@@ -210,9 +244,9 @@ class Omega0:
     omega0 : float
         Mean angular velocity within ``omega0_radius_mm`` of the axis (rad/s); NaN if not measured.
     omega0_err : float
-        Its standard error: blocks, texture (or the disk's sampling scatter where larger), the
-        non-rigid correction with its covariance with the peak, and (point-sampled footage)
-        the disk's quantisation error, in quadrature (rad/s).
+        Its standard error (rad/s): the peak's blocks, texture (or the disk's sampling scatter
+        where larger) and (point-sampled footage) quantisation terms in quadrature, times the
+        square root of :func:`correction_gain` (the correction reads the same rings).
     lag : int
         Lag of the rigid-disk peak (frames of the sequence).
     correction, correction_err : float
@@ -282,7 +316,7 @@ def measure_omega0(
         larger, as a ring's does. None: not measured.
     calibration_err : ndarray, optional
         The part of `omega_err` common to all rings (the calibration's), left out of the
-        covariance of the peak with the non-rigid correction. None: all of it independent.
+        rings' independent errors in :func:`correction_gain`. None: all of it independent.
     params : PivParams, optional
 
     Returns
@@ -331,15 +365,12 @@ def measure_omega0(
             return Omega0(np.nan, np.nan, pk.lag, corr, corr_err, pk, peak_locked=True)
         e_q = disk_error(quantisation_err, pk.kappa)
     # the correction reads the disk's rings too, so its error and the peak's are correlated:
-    # their covariance through the rings' independent errors (the calibration's is common to
-    # all rings, and a common change of omega does not move the correction)
-    cross = 0.0
-    if pk.kappa.sum() > 0:
-        ind = omega_err**2
-        if calibration_err is not None:
-            ind = np.maximum(ind - calibration_err**2, 0.0)
-        both = np.isfinite(ind) & (pk.kappa > 0)
-        cross = float(np.sum(pk.kappa[both] / pk.kappa.sum() * influence[both] * ind[both]))
-    var = pk.omega_err**2 + e_tex**2 + corr_err**2 + 2 * cross + e_q**2
-    err = float(np.sqrt(max(var, pk.omega_err**2 + e_q**2)))
+    # omega0 is sum_i (w_i + influence_i) omega_i, and its variance that of the peak times
+    # correction_gain (with the rings' relative errors; their calibration part is common to
+    # all rings, which does not move the correction)
+    ind = omega_err**2
+    if calibration_err is not None:
+        ind = np.maximum(ind - calibration_err**2, 0.0)
+    gain = correction_gain(pk.kappa, influence, ind)
+    err = float(np.sqrt((pk.omega_err**2 + e_tex**2 + e_q**2) * gain))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)
