@@ -244,9 +244,10 @@ class Omega0:
     omega0 : float
         Mean angular velocity within ``omega0_radius_mm`` of the axis (rad/s); NaN if not measured.
     omega0_err : float
-        Its standard error (rad/s): the peak's blocks, texture (or the disk's sampling scatter
-        where larger) and (point-sampled footage) quantisation terms in quadrature, times the
-        square root of :func:`correction_gain` (the correction reads the same rings).
+        Its standard error (rad/s): the peak's blocks and texture terms, the non-rigid
+        correction's, (point-sampled footage) the disk's quantisation error and the excess of
+        the disk's sampling scatter over the texture term, that one times
+        :func:`correction_gain` (the correction reads the same rings), in quadrature.
     lag : int
         Lag of the rigid-disk peak (frames of the sequence).
     correction, correction_err : float
@@ -312,8 +313,8 @@ def measure_omega0(
     sampling : SamplingScatter, optional
         The rings' sampling scatter, from their even and odd polar rows
         (:func:`~shearzone.piv.halves.sampling_scatter`). The disk's
-        (:meth:`~shearzone.piv.halves.SamplingScatter.disk`) sets the texture term where
-        larger, as a ring's does. None: not measured.
+        (:meth:`~shearzone.piv.halves.SamplingScatter.disk`) adds its excess over the texture
+        term, as a ring's does. None: not measured.
     calibration_err : ndarray, optional
         The part of `omega_err` common to all rings (the calibration's), left out of the
         rings' independent errors in :func:`correction_gain`. None: all of it independent.
@@ -348,11 +349,11 @@ def measure_omega0(
             texture_grain_mm=texture_grain_mm,
         )
     )
-    if sampling is not None:
-        # where the disk's texture hardly moves over the film its pixels' error is the same in
-        # every block; the halves see it, and also the chords the texture term models: the
-        # larger of the two, not their sum (as for a ring, profile._with_sampling)
-        e_tex = max(e_tex, sampling.disk(pk.kappa))
+    # where the disk's texture hardly moves over the film its pixels' error is the same in
+    # every block; the halves see it, and also the chords the texture term models, so only its
+    # excess over that term is added (as for a ring, profile._with_sampling)
+    e_samp = 0.0 if sampling is None else sampling.disk(pk.kappa)
+    excess2 = max(e_samp**2 - e_tex**2, 0.0)
     e_q = 0.0
     if quantisation_err is not None:
         # point-sampled: a disk whose texture moves under LOCK_SHIFT_PX in its lag is peak
@@ -364,13 +365,15 @@ def measure_omega0(
         if shift < LOCK_SHIFT_PX:
             return Omega0(np.nan, np.nan, pk.lag, corr, corr_err, pk, peak_locked=True)
         e_q = disk_error(quantisation_err, pk.kappa)
-    # the correction reads the disk's rings too, so its error and the peak's are correlated:
-    # omega0 is sum_i (w_i + influence_i) omega_i, and its variance that of the peak times
-    # correction_gain (with the rings' relative errors; their calibration part is common to
-    # all rings, which does not move the correction)
-    ind = omega_err**2
-    if calibration_err is not None:
-        ind = np.maximum(ind - calibration_err**2, 0.0)
-    gain = correction_gain(pk.kappa, influence, ind)
-    err = float(np.sqrt((pk.omega_err**2 + e_tex**2 + e_q**2) * gain))
+    # the excess is an error of the disk's rings, which the correction reads too: omega0 is
+    # sum_i (w_i + influence_i) omega_i, so it enters as the peak's times correction_gain (the
+    # rings' relative errors; their calibration part is common to all rings and does not move
+    # the correction). The other terms are as they were measured: the correction's error alone.
+    gain = 1.0
+    if excess2 > 0:
+        ind = omega_err**2
+        if calibration_err is not None:
+            ind = np.maximum(ind - calibration_err**2, 0.0)
+        gain = correction_gain(pk.kappa, influence, ind)
+    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2 + excess2 * gain))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)
