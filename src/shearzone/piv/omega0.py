@@ -16,7 +16,9 @@ outer part more. That difference is corrected with a smooth fit of the ring prof
 axis (:func:`nonrigid_correction`), which is zero within its error on a rigid centre and
 removes the bias where the shear zone reaches the disk
 (``tests/test_piv_profile.py::test_omega0_when_the_centre_is_sheared``). :func:`measure_omega0`
-chains both and adds the texture error.
+chains both and adds the texture error and, where the disk's texture hardly moves over the
+film, the disk's sampling scatter (:meth:`~shearzone.piv.halves.SamplingScatter.disk`), which
+the correction reads too (:func:`correction_gain`).
 """
 
 from __future__ import annotations
