@@ -16,7 +16,9 @@ outer part more. That difference is corrected with a smooth fit of the ring prof
 axis (:func:`nonrigid_correction`), which is zero within its error on a rigid centre and
 removes the bias where the shear zone reaches the disk
 (``tests/test_piv_profile.py::test_omega0_when_the_centre_is_sheared``). :func:`measure_omega0`
-chains both and adds the texture error.
+chains both and adds the texture error and, where the disk's texture hardly moves over the
+film, the disk's sampling scatter (:meth:`~shearzone.piv.halves.SamplingScatter.disk`), which
+the correction reads too (:func:`correction_gain`).
 """
 
 from __future__ import annotations
@@ -28,12 +30,21 @@ import numpy as np
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
-from .quantised import LOCK_SHIFT_PX, disk_quantisation_error, lag_shift_px
+from .halves import SamplingScatter
+from .quantised import LOCK_SHIFT_PX, lag_shift_px
 from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
 from .uncertainty import combined_texture_error
 
-__all__ = ["DiskPeak", "Omega0", "disk_peak", "measure_omega0", "nonrigid_correction"]
+__all__ = [
+    "DiskPeak",
+    "Omega0",
+    "correction_gain",
+    "disk_error",
+    "disk_peak",
+    "measure_omega0",
+    "nonrigid_correction",
+]
 
 
 @dataclass(frozen=True)
@@ -135,6 +146,21 @@ def disk_peak(
     )
 
 
+def disk_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
+    """The error of the central disk's rigid peak made by errors independent from ring to ring.
+
+    The peak weighs its rings by `kappa` (:attr:`DiskPeak.kappa`), so an error ``ring_err``
+    (rad/s per ring) that is independent between rings (each samples its own pixels) enters as
+    the weighted mean's: ``sqrt(sum(w_i^2 e_i^2))`` with ``w = kappa / sum(kappa)``. Rings with a
+    NaN error do not count; 0 without weights.
+    """
+    k = np.where(np.isfinite(ring_err), np.asarray(kappa, dtype=float), 0.0)
+    if k.sum() <= 0:
+        return 0.0
+    wts = k / k.sum()
+    return float(np.sqrt(np.sum((wts * np.where(np.isfinite(ring_err), ring_err, 0.0)) ** 2)))
+
+
 def nonrigid_correction(
     edges_mm: np.ndarray,
     omega: np.ndarray,
@@ -144,7 +170,7 @@ def nonrigid_correction(
     *,
     radius_mm: float = 5.0,
     fit_radius_mm: float = 11.0,
-) -> tuple[float, float]:
+) -> tuple[float, float, np.ndarray]:
     """What to add to the rigid-disk omega0 to make it the area-weighted mean over the disk.
 
     The rigid-disk peak weights each ring by `kappa` (its angular texture energy, growing as
@@ -157,23 +183,58 @@ def nonrigid_correction(
     -------
     correction, error : float
         In the units of `omega`; (0, 0) when fewer than four rings can be fitted.
+    influence : ndarray, shape (n_rings,)
+        The correction's derivative with respect to each ring's omega (1; 0 outside the fit):
+        the correction is ``influence @ omega``, so an error ``e_i`` of the rings moves it by
+        ``influence @ e``.
     """
     r = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    none = (0.0, 0.0, np.zeros(len(r)))
     ok = (valid == 1) & (r < fit_radius_mm) & np.isfinite(omega) & (omega_err > 0)
     if ok.sum() < 4 or kappa.sum() <= 0:
-        return 0.0, 0.0
+        return none
     basis = np.column_stack([np.ones_like(r), r**2, r**4])
     wts = 1.0 / omega_err[ok] ** 2
     a = basis[ok] * np.sqrt(wts)[:, None]
-    y = omega[ok] * np.sqrt(wts)
-    coef, *_ = np.linalg.lstsq(a, y, rcond=None)
     cov = np.linalg.pinv(a.T @ a)
     inner = edges_mm[1:] <= radius_mm + 1e-9
     area = np.where(inner, edges_mm[1:] ** 2 - edges_mm[:-1] ** 2, 0.0)
     if area.sum() <= 0:
-        return 0.0, 0.0
+        return none
     g = (area / area.sum() - kappa / kappa.sum()) @ basis  # linear functional on the coefficients
-    return float(g @ coef), float(np.sqrt(max(g @ cov @ g, 0.0)))
+    influence = np.zeros(len(r))
+    influence[ok] = (basis[ok] @ (cov @ g)) * wts  # g @ coef, coef = cov A^T W omega
+    return (
+        float(influence[ok] @ omega[ok]),
+        float(np.sqrt(max(g @ cov @ g, 0.0))),
+        influence,
+    )
+
+
+def correction_gain(kappa: np.ndarray, influence: np.ndarray, ring_var: np.ndarray) -> float:
+    """How much the non-rigid correction multiplies the variance of the rigid-disk peak.
+
+    The peak is the weighted mean ``w @ omega`` of its rings (``w = kappa / sum(kappa)``) and
+    the correction ``influence @ omega`` (:func:`nonrigid_correction`), so omega0 is
+    ``(w + influence) @ omega``. With independent ring errors of variance `ring_var` its
+    variance is ``sum((w + influence)^2 ring_var)``: the peak's ``sum(w^2 ring_var)`` times
+    the ratio returned here. Only the rings' relative errors enter, so the ratio holds for the
+    peak's own error (its blocks and texture terms), whatever the rings' absolute level.
+
+    Returns
+    -------
+    float
+        The ratio (1); 1 without weights or without a correction.
+    """
+    kappa = np.asarray(kappa, dtype=float)
+    ok = np.isfinite(ring_var) & np.isfinite(influence)
+    if kappa.sum() <= 0 or not np.any(influence[ok]):
+        return 1.0
+    w = kappa / kappa.sum()
+    peak = float(np.sum(w[ok] ** 2 * ring_var[ok]))
+    if peak <= 0:
+        return 1.0
+    return float(np.sum((w[ok] + influence[ok]) ** 2 * ring_var[ok])) / peak
 
 
 @dataclass(frozen=True)
@@ -185,8 +246,10 @@ class Omega0:
     omega0 : float
         Mean angular velocity within ``omega0_radius_mm`` of the axis (rad/s); NaN if not measured.
     omega0_err : float
-        Its standard error: blocks, texture, the non-rigid correction and (point-sampled
-        footage) the disk's quantisation error in quadrature (rad/s).
+        Its standard error (rad/s): the peak's blocks and texture terms, the non-rigid
+        correction's, (point-sampled footage) the disk's quantisation error and the excess of
+        the disk's sampling scatter over the texture term, that one times
+        :func:`correction_gain` (the correction reads the same rings), in quadrature.
     lag : int
         Lag of the rigid-disk peak (frames of the sequence).
     correction, correction_err : float
@@ -219,6 +282,8 @@ def measure_omega0(
     texture_fraction: float,
     texture_grain_mm: float | None = None,
     quantisation_err: np.ndarray | None = None,
+    sampling: SamplingScatter | None = None,
+    calibration_err: np.ndarray | None = None,
     params: PivParams | None = None,
 ) -> Omega0:
     """omega0 from the rigid-disk peak, corrected to the area-weighted mean of the disk.
@@ -247,6 +312,14 @@ def measure_omega0(
         :func:`~shearzone.piv.quantised.quantisation_error`); the disk's, its rings weighed as
         in the peak, is added, with the peak locking at the disk's lag
         (:func:`~shearzone.piv.quantised.peak_lock_error`). None: the frames change smoothly.
+    sampling : SamplingScatter, optional
+        The rings' sampling scatter, from their even and odd polar rows
+        (:func:`~shearzone.piv.halves.sampling_scatter`). The disk's
+        (:meth:`~shearzone.piv.halves.SamplingScatter.disk`) adds its excess over the texture
+        term, as a ring's does. None: not measured.
+    calibration_err : ndarray, optional
+        The part of `omega_err` common to all rings (the calibration's), left out of the
+        rings' independent errors in :func:`correction_gain`. None: all of it independent.
     params : PivParams, optional
 
     Returns
@@ -255,7 +328,7 @@ def measure_omega0(
     """
     p = params or PivParams()
     pk = disk_peak(acc, tex, dt_s=dt_s, params=p)
-    corr, corr_err = nonrigid_correction(
+    corr, corr_err, influence = nonrigid_correction(
         acc.grid.edges_mm,
         omega,
         omega_err,
@@ -278,6 +351,11 @@ def measure_omega0(
             texture_grain_mm=texture_grain_mm,
         )
     )
+    # where the disk's texture hardly moves over the film its pixels' error is the same in
+    # every block; the halves see it, and also the chords the texture term models, so only its
+    # excess over that term is added (as for a ring, profile._with_sampling)
+    e_samp = 0.0 if sampling is None else sampling.disk(pk.kappa)
+    excess2 = max(e_samp**2 - e_tex**2, 0.0)
     e_q = 0.0
     if quantisation_err is not None:
         # point-sampled: a disk whose texture moves under LOCK_SHIFT_PX in its lag is peak
@@ -288,6 +366,16 @@ def measure_omega0(
         )
         if shift < LOCK_SHIFT_PX:
             return Omega0(np.nan, np.nan, pk.lag, corr, corr_err, pk, peak_locked=True)
-        e_q = disk_quantisation_error(quantisation_err, pk.kappa)
-    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2))
+        e_q = disk_error(quantisation_err, pk.kappa)
+    # the excess is an error of the disk's rings, which the correction reads too: omega0 is
+    # sum_i (w_i + influence_i) omega_i, so it enters as the peak's times correction_gain (the
+    # rings' relative errors; their calibration part is common to all rings and does not move
+    # the correction). The other terms are as they were measured: the correction's error alone.
+    gain = 1.0
+    if excess2 > 0:
+        ind = omega_err**2
+        if calibration_err is not None:
+            ind = np.maximum(ind - calibration_err**2, 0.0)
+        gain = correction_gain(pk.kappa, influence, ind)
+    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2 + excess2 * gain))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)
