@@ -182,6 +182,30 @@ def test_wall_as_bright_as_grains_near_frame_edge(tmp_path):
     assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
 
 
+@pytest.mark.xfail(strict=True, reason="known quiet failure (README): the wall's outer edge")
+def test_wall_textured_like_small_blurred_grains_is_found_or_refused(tmp_path):
+    """A grain-grey wall whose fine texture matches 2.9 px grains under a 1.5 px lens blur:
+    the wall search takes the wall's outer edge, one wall width out, with no warning (survey
+    seed 9115, 9 mm wall: 8.3 % off, seeds 1 and 2 alike; this 6 mm wall: 5.7 %). What a user needs:
+    the scale within 1 %, or a CalibrationError asking for the axis and scale. Strict: the
+    test says so the day the failure is fixed."""
+    try:
+        truth, cal = _calibrate_case(
+            tmp_path,
+            size_px=(548, 538),
+            mm_per_px=0.43,
+            wall="similar",
+            grain_diameter_mm=1.265,
+            psf_sigma_px=1.47,
+            amplitude=0.05,
+            n_frames=4,
+            seed=1,
+        )
+    except CalibrationError:
+        return  # refused, saying why: right
+    assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 0.01
+
+
 def test_texture_free_surface_refuses_calibration(tmp_path):
     # no grain texture: no edge of it to find; asking for the calibration beats guessing
     with pytest.raises(CalibrationError, match="center-px"):
