@@ -356,7 +356,10 @@ def _check_given(
                 f"with --mm-per-px {mm_per_px:g} the cell wall seen in the frames (radius "
                 f"{r_px:.1f} px) is at {r_mm:.1f} mm, but cell_radius_mm is {cell_radius_mm:g}; "
                 f"the wall gives {cell_radius_mm / r_px:.5g} mm/px: fix --mm-per-px or "
-                "--cell-radius-mm, or omit --mm-per-px to use the wall"
+                "--cell-radius-mm, or omit --mm-per-px to use the wall (if both are right, the "
+                "edge found is not the wall's inner edge, as on a wall textured like small "
+                "blurred grains, and omitting them would be wrong: measure the scale on a "
+                "calibration image)"
             )
 
 
