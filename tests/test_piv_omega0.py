@@ -11,7 +11,8 @@ import numpy as np
 import pytest
 
 from shearzone.piv.halves import SamplingScatter
-from shearzone.piv.omega0 import correction_gain, disk_error, nonrigid_correction
+from shearzone.piv.omega0 import correction_gain, nonrigid_correction
+from shearzone.piv.uncertainty import disk_error
 
 EDGES = np.arange(0.0, 12.0, 1.0)  # 1 mm rings, as PivParams' default
 R = 0.5 * (EDGES[:-1] + EDGES[1:])

@@ -39,6 +39,7 @@ import numpy as np
 
 from .accumulate import RingAccumulator
 from .correlation import refine_peaks_grid
+from .uncertainty import disk_error
 
 __all__ = ["SamplingScatter", "sampling_scatter"]
 
@@ -90,8 +91,7 @@ class SamplingScatter:
         k_sd = float(np.sqrt(np.sum((self.variance_sd[pool] * self.pixels_r2[pool]) ** 2)))
         if not k_mean > MIN_SIGNIFICANCE * k_sd / pool.size:
             return 0.0
-        w = kappa[inner] / kappa.sum()
-        return float(np.sqrt(k_mean * np.sum(w**2 / self.pixels_r2[inner])))
+        return disk_error(np.sqrt(k_mean / self.pixels_r2), kappa)
 
 
 def _ring_halves(acc: RingAccumulator, i: int, li: int, weights: np.ndarray, phi0: float):

@@ -34,13 +34,12 @@ from .halves import SamplingScatter
 from .quantised import LOCK_SHIFT_PX, lag_shift_px
 from .rings import consistent_lag, lag_estimate
 from .texture import RingTexture
-from .uncertainty import combined_texture_error
+from .uncertainty import combined_texture_error, disk_error
 
 __all__ = [
     "DiskPeak",
     "Omega0",
     "correction_gain",
-    "disk_error",
     "disk_peak",
     "measure_omega0",
     "nonrigid_correction",
@@ -144,21 +143,6 @@ def disk_peak(
         kappa,
         disk_contrast,
     )
-
-
-def disk_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
-    """The error of the central disk's rigid peak made by errors independent from ring to ring.
-
-    The peak weighs its rings by `kappa` (:attr:`DiskPeak.kappa`), so an error ``ring_err``
-    (rad/s per ring) that is independent between rings (each samples its own pixels) enters as
-    the weighted mean's: ``sqrt(sum(w_i^2 e_i^2))`` with ``w = kappa / sum(kappa)``. Rings with a
-    NaN error do not count; 0 without weights.
-    """
-    k = np.where(np.isfinite(ring_err), np.asarray(kappa, dtype=float), 0.0)
-    if k.sum() <= 0:
-        return 0.0
-    wts = k / k.sum()
-    return float(np.sqrt(np.sum((wts * np.where(np.isfinite(ring_err), ring_err, 0.0)) ** 2)))
 
 
 def nonrigid_correction(

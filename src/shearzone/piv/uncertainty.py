@@ -27,10 +27,26 @@ __all__ = [
     "chord_texture_error",
     "combined_texture_error",
     "curvature_error",
+    "disk_error",
     "grain_sampling_error",
     "ring_errors",
     "texture_error",
 ]
+
+
+def disk_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
+    """The error of the central disk's rigid peak made by errors independent from ring to ring.
+
+    The peak weighs its rings by `kappa` (:attr:`~shearzone.piv.omega0.DiskPeak.kappa`), so an
+    error ``ring_err`` (rad/s per ring) that is independent between rings (each samples its own
+    pixels) enters as the weighted mean's: ``sqrt(sum(w_i^2 e_i^2))`` with
+    ``w = kappa / sum(kappa)``. Rings with a NaN error do not count; 0 without weights.
+    """
+    k = np.where(np.isfinite(ring_err), np.asarray(kappa, dtype=float), 0.0)
+    if k.sum() <= 0:
+        return 0.0
+    wts = k / k.sum()
+    return float(np.sqrt(np.sum((wts * np.where(np.isfinite(ring_err), ring_err, 0.0)) ** 2)))
 
 
 def texture_error(omega, r_mm, grain_diameter_mm: float, fraction: float):
