@@ -212,6 +212,33 @@ def test_texture_free_surface_refuses_calibration(tmp_path):
         _calibrate_case(tmp_path, grains="flat", wall="bright", n_frames=3, seed=16)
 
 
+def _slow_smooth_film(tmp_path, *, seed: int):
+    """A slow smooth bottom (amplitude 0.03, 60 frames, 800 x 600 px at 0.4 mm/px), read with
+    the measured sampling scatter off and on: the truth and ``{on: dataset}``."""
+    case = F.Case(
+        size_px=(800, 600),
+        mm_per_px=0.4,
+        amplitude=0.03,
+        n_frames=60,
+        R_s_mm=60.0,
+        delta_mm=10.0,
+        seed=seed,
+    )
+    truth = F.render_case(case, tmp_path / "smooth")
+    runs = {}
+    for on in (False, True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            runs[on] = run_piv(
+                tmp_path / "smooth",
+                center_px=truth.center_px,
+                mm_per_px=truth.mm_per_px,
+                sampling_scatter=on,
+                progress=False,
+            )
+    return truth, runs
+
+
 @pytest.mark.slow
 def test_frozen_texture_sampling_is_in_omega_err(tmp_path):
     """A slow smooth bottom (amplitude 0.03, 60 frames, 800 x 600 px at 0.4 mm/px): the core's
@@ -220,27 +247,9 @@ def test_frozen_texture_sampling_is_in_omega_err(tmp_path):
     rings lay beyond 3 stated sigma (seeds 14 and 15); with it none may be beyond 3 sigma in more
     than 5 % (the rule) and the RMS of z must stay at most 1.3 (criteria of 2026-12-23; 0.66-0.71
     measured). The footage must show the failure without it: RMS z above 1.3."""
-    case = F.Case(
-        size_px=(800, 600),
-        mm_per_px=0.4,
-        amplitude=0.03,
-        n_frames=60,
-        R_s_mm=60.0,
-        delta_mm=10.0,
-        seed=14,
-    )
-    truth = F.render_case(case, tmp_path / "smooth")
+    truth, runs = _slow_smooth_film(tmp_path, seed=14)
     out = {}
-    for on in (False, True):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            ds = run_piv(
-                tmp_path / "smooth",
-                center_px=truth.center_px,
-                mm_per_px=truth.mm_per_px,
-                sampling_scatter=on,
-                progress=False,
-            )
+    for on, ds in runs.items():
         _, sel, valid, err = _errors(ds, truth)
         z = err * abs(ds.attrs["omega_drive"]) / ds.omega_err.values
         ok = sel & valid
@@ -256,27 +265,9 @@ def test_frozen_texture_sampling_is_in_omega0_err(tmp_path):
     sampling scatter (+5.1 with ``sampling_scatter=False`` now; +1.8 with it). Over 26 films of
     150 frames omega0 had been 4 in 26 beyond 3 sigma (criteria of 2026-12-23,
     bench/measured/2026-12-23/omega0_sampling_criteria.md)."""
-    case = F.Case(
-        size_px=(800, 600),
-        mm_per_px=0.4,
-        amplitude=0.03,
-        n_frames=60,
-        R_s_mm=60.0,
-        delta_mm=10.0,
-        seed=15,
-    )
-    truth = F.render_case(case, tmp_path / "smooth")
+    truth, runs = _slow_smooth_film(tmp_path, seed=15)
     z = {}
-    for on in (False, True):
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            ds = run_piv(
-                tmp_path / "smooth",
-                center_px=truth.center_px,
-                mm_per_px=truth.mm_per_px,
-                sampling_scatter=on,
-                progress=False,
-            )
+    for on, ds in runs.items():
         om = abs(ds.attrs["omega_drive"])
         z[on] = (float(ds.omega0_norm) - truth.omega0_norm) * om / float(ds.omega0_err)
     assert abs(z[False]) > 3, z  # the film exercises the failure
