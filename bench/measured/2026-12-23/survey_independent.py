@@ -1,29 +1,49 @@
-"""Random footage of the independent renderer, calibration given: any quiet failure?
+"""Random films of the independent renderer: is any of them quietly wrong?
 
-python survey_independent.py SEED0 N [FOLDER]: one JSON row per film on stdout (rings beyond 3
-sigma in 5-95 mm, omega0 z, refusals); each film is deleted after it is read. Run 2026-12-23 on
-seeds 9000-9039 (branch omega0s at version 2; the rings are the same in version 3).
+    python survey_independent.py [--hard] SEED0 N [FOLDER]
+
+One JSON row per film on stdout: what was drawn, then `bench_piv_independent.evaluate`'s
+numbers (RMS of omega/Omega in 5-95 mm, z_rms, omega0's z, axis and scale errors, the rotation
+sense), the share of valid rings beyond 3 stated sigma and their radii, or the refusal. Each
+film is deleted after it is read.
+
+- default: calibration given; 0.2-0.45 mm/px, grains 1.5-3 mm, 20-120 frames, Omega 0.05-0.5
+  rad/s, lamp, exposure 0.1-0.9, blur 0.3-1 px, read noise 5-30 e. Run 2026-12-23 on seeds
+  9000-9039 (branch omega0s at version 2; its rings are version 3's):
+  `survey_independent_rows.jsonl`.
+- ``--hard``: 0.18-0.5 mm/px, grains 1-4 mm, 8-200 frames, Omega 0.02-1.5 rad/s, blur 0-1.5 px,
+  exposure 0.05-1, read noise 5-60 e, drift, polydispersity, vacancies, PNG/TIFF/JPEG, and the
+  calibration found from the wall on half of the films. Run on seeds 9100-9140 (main f74c280):
+  `survey_independent_hard_rows.jsonl`.
+
+The rows on file were written by the two scripts this one replaced (the same draws, their own
+copy of the evaluation: `rms_z` for `z_rms`, warnings cut at 80 or 100 characters).
 """
 
+from __future__ import annotations
+
+import argparse
 import json
 import shutil
 import sys
 import time
 import warnings
 from pathlib import Path
+from typing import Any
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[3] / "tests"))
-import independent_footage as F
-import numpy as np
+HERE = Path(__file__).resolve()
+sys.path.insert(0, str(HERE.parents[2]))  # bench/
+import numpy as np  # noqa: E402
+from bench_piv_independent import F, evaluate  # noqa: E402
 
-from shearzone.piv import run_piv
+from shearzone.piv import run_piv  # noqa: E402
 
-s0, n = int(sys.argv[1]), int(sys.argv[2])
-OUT = Path(sys.argv[3]) if len(sys.argv) > 3 else Path("survey_films")
-for seed in range(s0, s0 + n):
+
+def easy_case(seed: int) -> tuple[Any, bool, dict[str, Any]]:
+    """The default survey's film for `seed`: the case, whether calibrated, what was drawn."""
     rng = np.random.default_rng(seed)
     mmpp = float(rng.uniform(0.2, 0.45))
-    kind = rng.choice(["rough", "smooth", "smooth", "still"])
+    kind = str(rng.choice(["rough", "smooth", "smooth", "still"]))
     amp = {"rough": 1.0, "smooth": float(rng.uniform(0.01, 0.06)), "still": 0.0}[kind]
     side = int(min(1100, 215 / mmpp))
     c = F.Case(
@@ -46,55 +66,101 @@ for seed in range(s0, s0 + n):
         read_noise_e=float(rng.uniform(5, 30)),
         seed=seed,
     )
-    folder = OUT / f"f{seed}"
-    t0 = time.time()
-    truth = F.render_case(c, folder)
-    t_render = time.time() - t0
-    row = dict(
+    return c, False, dict(kind=kind, amp=amp, Rs=c.R_s_mm, dl=c.delta_mm, specular=c.specular)
+
+
+def hard_case(seed: int) -> tuple[Any, bool, dict[str, Any]]:
+    """The ``--hard`` survey's film for `seed` (see the module notes)."""
+    rng = np.random.default_rng(seed)
+    mmpp = float(rng.uniform(0.18, 0.5))
+    kind = str(rng.choice(["rough", "smooth", "smooth", "still"]))
+    amp = {"rough": 1.0, "smooth": float(rng.uniform(0.005, 0.1)), "still": 0.0}[kind]
+    auto = bool(rng.random() < 0.5)
+    side = int(min(1300, 232 / mmpp)) if auto else int(min(1100, rng.uniform(160, 232) / mmpp))
+    c = F.Case(
+        size_px=(int(side * rng.uniform(1.0, 1.3)) // 2 * 2, side // 2 * 2),
+        mm_per_px=mmpp,
+        center_offset_px=(float(rng.uniform(-10, 10)), float(rng.uniform(-10, 10))),
+        n_frames=int(rng.integers(8, 201)),
+        omega_drive=float(np.exp(rng.uniform(np.log(0.02), np.log(1.5)))),
+        amplitude=amp,
+        R_s_mm=float(rng.uniform(30, 72)),
+        delta_mm=float(rng.uniform(4, 14)),
+        sense=str(rng.choice(["cw", "ccw"])),
+        grain_diameter_mm=float(np.exp(rng.uniform(np.log(1.0), np.log(4.0)))),
+        polydispersity=float(rng.uniform(0.0, 0.3)),
+        vacancy=float(rng.uniform(0.0, 0.1)),
+        wall=str(rng.choice(["dark", "bright", "similar"])),
+        lamp_azimuth_deg=float(rng.uniform(0, 360)),
+        lamp_elevation_deg=float(rng.uniform(25, 80)),
+        specular=float(rng.uniform(0, 1.0)),
+        exposure_frac=float(rng.uniform(0.05, 1.0)),
+        psf_sigma_px=float(rng.uniform(0.0, 1.5)),
+        read_noise_e=float(rng.uniform(5, 60)),
+        drift=float(rng.uniform(0, 0.2)),
+        fmt=str(rng.choice(["png", "png", "tif", "jpg"])),
         seed=seed,
-        kind=str(kind),
-        mmpp=mmpp,
-        grain_px=c.grain_diameter_mm / mmpp,
-        frames=c.n_frames,
-        size=list(c.size_px),
-        omega_drive=c.omega_drive,
-        amp=amp,
-        Rs=c.R_s_mm,
-        dl=c.delta_mm,
-        exposure=c.exposure_frac,
-        psf=c.psf_sigma_px,
-        read_noise=c.read_noise_e,
-        specular=c.specular,
     )
-    try:
-        t0 = time.time()
-        with warnings.catch_warnings(record=True) as wl:
-            warnings.simplefilter("always")
-            ds = run_piv(
-                folder, center_px=truth.center_px, mm_per_px=truth.mm_per_px, progress=False
-            )
-        row["t_piv"] = time.time() - t0
-        row["warnings"] = sorted({str(w.message)[:80] for w in wl})
-        om = abs(ds.attrs["omega_drive"])
-        r = ds.r.values
-        tr = truth.omega_norm(r)
-        z = (ds.omega_norm.values - tr) / (ds.omega_err.values / om)
-        sel = (ds.valid.values == 1) & (r >= 5) & (r <= 95)
+    # px per frame at the split radius
+    disp = c.omega_drive / c.fps * c.split_radius_mm / mmpp
+    return c, auto, dict(kind=kind, amp=amp, wall=c.wall, fmt=c.fmt, disp_px_frame=disp)
+
+
+def read(folder: Path, truth, *, auto: bool) -> dict[str, Any]:
+    """Run the PIV on one film (the axis and scale given unless `auto`) and judge it."""
+    kw = {} if auto else dict(center_px=truth.center_px, mm_per_px=truth.mm_per_px)
+    t0 = time.time()
+    with warnings.catch_warnings(record=True) as wl:
+        warnings.simplefilter("always")
+        ds = run_piv(folder, progress=False, **kw)
+    row: dict[str, Any] = dict(t_piv=time.time() - t0)
+    row["warnings"] = sorted({str(w.message)[:100] for w in wl})
+    row.update(evaluate(ds, truth, {"rms": 0.0}))  # n_valid_bad: valid rings beyond 5 sigma
+    r = ds.r.values
+    band = (r >= 5) & (r <= 95)
+    sel = (ds.valid.values == 1) & band
+    z = (ds.omega_norm.values - truth.omega_norm(r)) * abs(ds.attrs["omega_drive"])
+    z = z / ds.omega_err.values
+    row.update(
+        valid=int(sel.sum()),
+        n_rings=int(band.sum()),
+        beyond3=float(np.mean(np.abs(z[sel]) > 3)) if sel.any() else None,
+        beyond_r=[float(x) for x in r[sel & (np.abs(z) > 3)]],
+    )
+    return row
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--hard", action="store_true", help="the harder draws (module notes)")
+    ap.add_argument("seed0", type=int)
+    ap.add_argument("n", type=int)
+    ap.add_argument("folder", nargs="?", default="survey_films", type=Path)
+    a = ap.parse_args(argv)
+    draw = hard_case if a.hard else easy_case
+    for seed in range(a.seed0, a.seed0 + a.n):
+        c, auto, drawn = draw(seed)
+        row: dict[str, Any] = dict(seed=seed, auto=auto, mmpp=c.mm_per_px, **drawn)
         row.update(
-            valid=int(sel.sum()),
-            n_rings=int(((r >= 5) & (r <= 95)).sum()),
-            rms=float(np.sqrt(np.mean((ds.omega_norm.values - tr)[sel] ** 2)))
-            if sel.any()
-            else None,
-            rms_z=float(np.sqrt(np.mean(z[sel] ** 2))) if sel.any() else None,
-            beyond3=float(np.mean(np.abs(z[sel]) > 3)) if sel.any() else None,
-            beyond_r=[float(x) for x in r[sel & (np.abs(z) > 3)]],
-            omega0=float(ds.omega0_norm),
-            omega0_true=truth.omega0_norm,
-            omega0_z=float((float(ds.omega0_norm) - truth.omega0_norm) * om / float(ds.omega0_err)),
+            grain_px=c.grain_diameter_mm / c.mm_per_px,
+            frames=c.n_frames,
+            size=list(c.size_px),
+            omega_drive=c.omega_drive,
+            psf=c.psf_sigma_px,
+            exposure=c.exposure_frac,
+            read_noise=c.read_noise_e,
         )
-    except Exception as e:  # refusals are outcomes
-        row["error"] = f"{type(e).__name__}: {str(e)[:150]}"
-    row["t_render"] = t_render
-    print(json.dumps(row), flush=True)
-    shutil.rmtree(folder)
+        folder = a.folder / f"f{seed}"
+        t0 = time.time()
+        try:
+            truth = F.render_case(c, folder)
+            row["t_render"] = time.time() - t0
+            row.update(read(folder, truth, auto=auto))
+        except Exception as e:  # refusals are outcomes
+            row["error"] = f"{type(e).__name__}: {str(e)[:200]}"
+        print(json.dumps(row, default=float), flush=True)
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
