@@ -20,6 +20,8 @@ R = 0.5 * (EDGES[:-1] + EDGES[1:])
 KAPPA = R**2 * np.clip((6.0 - R) / 2.0, 0.0, 1.0)
 #: ring errors growing towards the axis, as a ring's pixels fall (1/r)
 SIGMA = 0.01 / R
+#: polar samples times r^2 (px^2) at 0.4 mm/px: two rows of one sample per px of circumference
+PIXELS_R2 = 2 * (2 * np.pi * R / 0.4) * (R / 0.4) ** 2
 N_DRAWS = 4000  # the variance of N_DRAWS draws is known to sqrt(2 / N_DRAWS) = 2.2 %
 
 
@@ -67,7 +69,7 @@ def test_omega0_error_with_the_correction_is_the_error_it_makes():
 
 def test_disk_sampling_error_pools_rings_in_pixel_units():
     # exact draws: var(omega) N r^2 the same K on every ring -> the weighted mean's error
-    pixels_r2 = 2 * (2 * np.pi * R / 0.4) * (R / 0.4) ** 2  # two rows of samples, r in px
+    pixels_r2 = PIXELS_R2
     k_true = 3e-3
     var = k_true / pixels_r2
     ss = SamplingScatter(np.zeros(len(R)), var, 0.01 * var, pixels_r2)
@@ -90,7 +92,7 @@ def test_disk_sampling_error_covers_the_error_it_makes():
     pool. Over many discs the peak's error over the stated one: RMS near 1 and at most 5 %
     beyond 3 (the rule); the pool of 9 draws makes z t-like (1.5 % beyond 3 for 9 degrees)."""
     rng = np.random.default_rng(3)
-    pixels_r2 = 2 * (2 * np.pi * R / 0.4) * (R / 0.4) ** 2
+    pixels_r2 = PIXELS_R2
     sd = np.sqrt(2e-3 / pixels_r2)
     w = KAPPA / KAPPA.sum()
     z = np.empty(N_DRAWS)
