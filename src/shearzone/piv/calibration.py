@@ -218,14 +218,16 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         return fit
 
     tried: list[str] = []
-    fits: list[Wall] = []
+    step: Wall | None = None
+    rays: Wall | None = None
     try:
         fit = step_edge(stack, cx_t, cy_t, r_s, slack_px=tol, n_rays=n_rays)
-        fits.append(dataclasses.replace(where_texture_ends(fit, "step"), bias_px=STEP_EDGE_BIAS_PX))
+        step = dataclasses.replace(where_texture_ends(fit, "step"), bias_px=STEP_EDGE_BIAS_PX)
     except CalibrationError as exc:
         tried.append(str(exc).split(";")[0])
+    dark = _wall_darker_than_gaps(img, (cx_t, cy_t, r_t, rms_t))
     try:
-        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays)
+        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays, dark=dark)
         # crossings on one sharp edge scatter by its blur, well under a pixel (0.15-0.25 px
         # measured on both renderers and the photographs); rays scattering by more do not see
         # one edge (a brick wall's courses: 2.4 px, the radius 1.2 px out)
@@ -234,11 +236,10 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
                 f"the per-ray crossings scatter by {fit.fit_rms_px:.2f} px about their circle, "
                 f"more than one edge's {RAY_SCATTER_MAX_PX:g} px"
             )
-        fits.append(dataclasses.replace(where_texture_ends(fit, "rays"), bias_px=RAY_EDGE_BIAS_PX))
+        rays = dataclasses.replace(where_texture_ends(fit, "rays"), bias_px=RAY_EDGE_BIAS_PX)
     except CalibrationError as exc:
         tried.append("rays: " + str(exc).split(";")[0])
-    if len(fits) == 2:
-        step, rays = fits
+    if step is not None and rays is not None:
         # two estimates of one edge, each within its bias of it, must agree within the sum of
         # their biases and three of their statistical errors
         stat = math.hypot(
@@ -249,6 +250,15 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         d_c = math.hypot(
             step.center_px[0] - rays.center_px[0], step.center_px[1] - rays.center_px[1]
         )
+        if dark and -d_r - d_c >= -agree and -d_r + d_c <= _grain_px(img, rays) + agree:
+            # on a wall darker than the gaps the step's departure starts where the grains
+            # begin, not where the wall does: whole grains leave a gap of floor at the wall,
+            # from none to (less than) one grain wide, else another grain would fit (the step
+            # sat 0.39-0.52 grain inside on the independent renderer's dark walls, 2-11 px
+            # grains, hard-survey seeds 9101-9194, the rays within 0.45 px of the wall). The
+            # rays' edge lying, all round, between the step and one grain beyond it is the
+            # wall's edge, seen against that gap
+            return rays
         if abs(d_r) > agree or d_c > agree:
             raise CalibrationError(
                 f"two estimates of the cell wall's edge disagree: the departure step at radius "
@@ -256,16 +266,54 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
                 f"({d_c:.2f} px apart in centre; they may differ by {agree:.2f} px); {HINT}"
             )
         return step
-    if fits:
-        return fits[0]
+    if step is not None:
+        return step
+    if rays is not None:
+        return rays
     raise CalibrationError(
         f"the cell wall's edge could not be found where the grain texture ends "
         f"({'; '.join(tried)}); {HINT}"
     )
 
 
+def _grain_px(img: np.ndarray, wall: Wall) -> float:
+    """The grain size (px) from the texture's spectrum about `wall`'s centre (the least
+    assumed, ``AXIS_SHADING_MIN_GRAIN_PX``, when it cannot be measured)."""
+    spec = texture_spectrum_or_none(img, wall.center_px, wall.radius_px)
+    grain = AXIS_SHADING_MIN_GRAIN_PX if spec is None else spec.grain_px
+    return float(max(grain, AXIS_SHADING_MIN_GRAIN_PX))
+
+
+def _wall_darker_than_gaps(
+    img: np.ndarray, circle: tuple[float, float, float, float]
+) -> bool | None:
+    """Whether the band beyond the texture circle is darker than the gaps inside it (the
+    median over rays of the wall's median against the gaps' 10th percentile); None when too
+    little of the wall is inside the frame."""
+    cx_t, cy_t, r_t, rms_t = circle
+    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
+    band = _band(r_t, rms_t)
+    rho = np.arange(r_t - 2 * band, r_t + 1.5 * band, 0.5)
+    prof, ok = sample_rays(img, cx_t, cy_t, rho, theta)
+    if ok.sum() < 16:
+        return None
+    wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
+    gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
+    return bool(np.median(wall - gaps) < 0)
+
+
+def _band(r_t: float, rms_t: float) -> float:
+    """Half-width (px) of the band searched about the texture circle: wider when it is poor."""
+    return max(8.0, 0.02 * r_t, 3 * rms_t)
+
+
 def _ray_edge(
-    img: np.ndarray, tex: np.ndarray, circle: tuple[float, float, float, float], n_rays: int
+    img: np.ndarray,
+    tex: np.ndarray,
+    circle: tuple[float, float, float, float],
+    n_rays: int,
+    *,
+    dark: bool | None,
 ) -> Wall:
     """The per-ray edge search (:mod:`~shearzone.piv.wall_rays`) seeded by the texture circle.
 
@@ -297,16 +345,11 @@ def _ray_edge(
     except CalibrationError as exc:
         tried.append(str(exc).split(";")[0])
     # seeded by the texture circle: polarity from the wall against the gaps
-    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
-    band = max(8.0, 0.02 * r_t, 3 * rms_t)  # wider when the texture circle is poor
-    rho = np.arange(r_t - 2 * band, r_t + 1.5 * band, 0.5)
-    prof, ok = sample_rays(img, cx_t, cy_t, rho, theta)
-    if ok.sum() < 16:
+    if dark is None:
         raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
-    wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
-    gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
+    band = _band(r_t, rms_t)
     try:
-        if np.median(wall - gaps) < 0:  # the wall is darker than the gaps between grains
+        if dark:  # the wall is darker than the gaps between grains
             fit = dark_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
         else:
             fit = bright_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
