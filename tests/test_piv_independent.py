@@ -182,6 +182,19 @@ def test_wall_as_bright_as_grains_near_frame_edge(tmp_path):
     assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
 
 
+def test_dark_wall_with_a_gap_before_the_grains(tmp_path):
+    # 7.5 px grains on the hexagonal packing leave a gap of floor, up to a grain wide, between
+    # the wall (0.07) and the last grains, about as dark as it (0.10): the departure step sits
+    # half a grain inside the wall (246.6 px, not 250) and used to refuse the two estimates'
+    # disagreement; the rays see the wall against the gap and must be taken, within their
+    # bias bound (RAY_EDGE_BIAS_PX, 0.5 px: 0.2 % of R)
+    truth, cal = _calibrate_case(tmp_path, wall="dark", grain_diameter_mm=3.0, n_frames=4, seed=3)
+    cx, cy = truth.center_px
+    assert np.hypot(cal.center_px[0] - cx, cal.center_px[1] - cy) < 0.5
+    assert abs(cal.wall_radius_px - 100.0 / truth.mm_per_px) < 0.5
+    assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
+
+
 @pytest.mark.xfail(strict=True, reason="known quiet failure (README): the wall's outer edge")
 def test_wall_textured_like_small_blurred_grains_is_found_or_refused(tmp_path):
     """A grain-grey wall whose fine texture matches 2.9 px grains under a 1.5 px lens blur:
