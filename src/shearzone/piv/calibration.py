@@ -56,6 +56,14 @@ STEP_EDGE_BIAS_PX = 0.5
 RAY_EDGE_BIAS_PX = 0.5
 #: Largest scatter of the per-ray crossings about their circle for one edge (px).
 RAY_SCATTER_MAX_PX = 1.0
+#: On a wall darker than the gaps between the grains the departure step measures where the
+#: grains begin: whole grains leave a gap of floor at the wall, from none to under one grain
+#: wide (else another grain would fit). Where the step alone finds such a wall, half that
+#: range is stated as the radius's bias, in grains, and each centre component gains half of
+#: its half-grain range, in quadrature (measured: the step 0.3-0.52 grain inside, its centre
+#: 0.1-0.25 grain off, on the independent renderer's dark walls, 2-11 px grains, seeds
+#: 9101-9194 and 9300-9389). The step is not moved: real beads touching the wall leave no gap.
+DARK_WALL_GAP_GRAIN = 0.5
 #: The lamp's shading of the beads against the wall (lit limbs on one side of the cell,
 #: shaded ones on the other) reads the edge a little differently on each side; the circle
 #: takes that first harmonic as a shift of its centre, which no scatter about it shows. Its
@@ -153,7 +161,9 @@ def wall_center_error(wall: Wall, frames: np.ndarray) -> float:
     return float(math.hypot(stat, shading))
 
 
-def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
+def find_wall(
+    image: np.ndarray, *, n_rays: int = 1440, grain_to_radius: float | None = None
+) -> Wall:
     """Find the inner edge of the cell wall: where the grain texture ends.
 
     Parameters
@@ -163,6 +173,10 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         on each frame, so moving grains keep theirs).
     n_rays : int
         Rays for the fine edge search.
+    grain_to_radius : float, optional
+        The grain diameter over the wall's radius (d / R, 1): the width of the gap whole
+        grains can leave at a dark wall. When None, the grain size measured from the texture's
+        spectrum (too large on grains of 2-3 px under a lens blur).
 
     Returns
     -------
@@ -185,6 +199,11 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     the image's departure from the wall's level (:func:`~shearzone.piv.wall_edge.step_edge`)
     the edge. The two last are independent estimates of the same edge, both linear in the
     grains' share of a pixel: the fit is accepted only within ``max(4 px, 1 %)`` of the seed.
+
+    On a wall darker than the gaps, the step is where the grains begin, which can be a gap
+    of up to a grain inside the wall: the per-ray crossings, which see the wall against that
+    gap, are taken when they lie between the step and a grain beyond it; where the step alone
+    finds such a wall, its bias is half a grain (``DARK_WALL_GAP_GRAIN``).
     """
     arr = np.asarray(image, dtype=np.float32)
     stack = arr if arr.ndim == 3 else arr[None]
@@ -239,6 +258,13 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         rays = dataclasses.replace(where_texture_ends(fit, "rays"), bias_px=RAY_EDGE_BIAS_PX)
     except CalibrationError as exc:
         tried.append("rays: " + str(exc).split(";")[0])
+
+    def grain_px(wall: Wall) -> float:
+        if grain_to_radius is not None:
+            return float(grain_to_radius * wall.radius_px)
+        return _spectrum_grain_px(img, wall)
+
+    gap_hidden = step is not None and _gap_looks_like_wall(img, step)
     if step is not None and rays is not None:
         # two estimates of one edge, each within its bias of it, must agree within the sum of
         # their biases and three of their statistical errors
@@ -250,14 +276,11 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
         d_c = math.hypot(
             step.center_px[0] - rays.center_px[0], step.center_px[1] - rays.center_px[1]
         )
-        if dark and -d_r - d_c >= -agree and -d_r + d_c <= _grain_px(img, rays) + agree:
+        if gap_hidden and -d_r - d_c >= -agree and -d_r + d_c <= grain_px(rays) + agree:
             # on a wall darker than the gaps the step's departure starts where the grains
-            # begin, not where the wall does: whole grains leave a gap of floor at the wall,
-            # from none to (less than) one grain wide, else another grain would fit (the step
-            # sat 0.39-0.52 grain inside on the independent renderer's dark walls, 2-11 px
-            # grains, hard-survey seeds 9101-9194, the rays within 0.45 px of the wall). The
-            # rays' edge lying, all round, between the step and one grain beyond it is the
-            # wall's edge, seen against that gap
+            # begin, a gap inside the wall (DARK_WALL_GAP_GRAIN); the rays' edge lying, all
+            # round, between the step and one grain beyond it is the wall's edge, seen against
+            # that gap (the rays were within -0.02..+0.45 px of the wall where so taken)
             return rays
         if abs(d_r) > agree or d_c > agree:
             raise CalibrationError(
@@ -266,6 +289,16 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
                 f"({d_c:.2f} px apart in centre; they may differ by {agree:.2f} px); {HINT}"
             )
         return step
+    if step is not None and gap_hidden:
+        # the step alone on a wall darker than the gaps: it may sit a gap inside the wall
+        gap = DARK_WALL_GAP_GRAIN * grain_px(step)
+        return dataclasses.replace(
+            step,
+            bias_px=max(STEP_EDGE_BIAS_PX, gap),
+            center_err_px=math.hypot(
+                step.center_err_px if np.isfinite(step.center_err_px) else 0.0, 0.5 * gap
+            ),
+        )
     if step is not None:
         return step
     if rays is not None:
@@ -276,12 +309,32 @@ def find_wall(image: np.ndarray, *, n_rays: int = 1440) -> Wall:
     )
 
 
-def _grain_px(img: np.ndarray, wall: Wall) -> float:
+def _spectrum_grain_px(img: np.ndarray, wall: Wall) -> float:
     """The grain size (px) from the texture's spectrum about `wall`'s centre (the least
     assumed, ``AXIS_SHADING_MIN_GRAIN_PX``, when it cannot be measured)."""
     spec = texture_spectrum_or_none(img, wall.center_px, wall.radius_px)
     grain = AXIS_SHADING_MIN_GRAIN_PX if spec is None else spec.grain_px
     return float(max(grain, AXIS_SHADING_MIN_GRAIN_PX))
+
+
+def _gap_looks_like_wall(img: np.ndarray, step: Wall) -> bool:
+    """Whether a gap of floor beyond the step would look like the wall to it: the level just
+    beyond the step's edge (where it took the wall's, past the blur) lies nearer the gaps
+    between the grains inside (their 10th percentile) than the grains (their median)."""
+    (cx, cy), r = step.center_px, step.radius_px
+    blur = step.blur_px if np.isfinite(step.blur_px) else 0.7
+    a = max(2.0, 3.0 * blur) + 0.5
+    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
+    rho = np.arange(r - a - 8.0, r + a + 4.0 + 1e-9, 0.5)
+    prof, ok = sample_rays(img, cx, cy, rho, theta)
+    if ok.sum() < 16:
+        return False
+    prof = prof[ok]
+    beyond = float(np.median(prof[:, rho >= r + a]))
+    inside = prof[:, rho <= r - a]
+    gaps = float(np.median(np.percentile(inside, 10, axis=1)))
+    grains = float(np.median(inside))
+    return beyond < gaps + 0.5 * (grains - gaps)
 
 
 def _wall_darker_than_gaps(
@@ -443,6 +496,7 @@ def calibrate(
     mm_per_px: float | None = None,
     center_tol_px: float = 2.0,
     scale_tol: float = 0.02,
+    grain_diameter_mm: float | None = None,
 ) -> Calibration:
     """Axis and scale: the given values, checked against the wall, and what is missing from it.
 
@@ -462,6 +516,9 @@ def calibrate(
     scale_tol : float
         A given scale that puts a wall found in the image more than this fraction away from
         `cell_radius_mm` is refused.
+    grain_diameter_mm : float, optional
+        Mean grain diameter (mm): sizes the gap whole grains can leave at a dark wall
+        (:func:`find_wall`); measured from the texture when None.
 
     Returns
     -------
@@ -487,14 +544,15 @@ def calibrate(
     given_c = None if center_px is None else (float(center_px[0]), float(center_px[1]))
     given_s = None if mm_per_px is None else float(mm_per_px)
     _check_given(None, shape, cell_radius_mm, given_c, None, center_tol_px=0, scale_tol=0)
+    g_to_r = None if grain_diameter_mm is None else float(grain_diameter_mm) / cell_radius_mm
     if given_c is not None and given_s is not None:
         # both given: the wall, where it is visible, must agree with them
         try:
-            wall: Wall | None = find_wall(image)
+            wall: Wall | None = find_wall(image, grain_to_radius=g_to_r)
         except CalibrationError:
             wall = None
     else:
-        wall = find_wall(image)
+        wall = find_wall(image, grain_to_radius=g_to_r)
     _check_given(
         wall,
         shape,

@@ -284,7 +284,10 @@ def run_piv(
         )
     cal_frames = _calibration_frames(frames)
     cal_kw = dict(
-        cell_radius_mm=exp.cell_radius_mm, center_px=exp.center_px, mm_per_px=exp.mm_per_px
+        cell_radius_mm=exp.cell_radius_mm,
+        center_px=exp.center_px,
+        mm_per_px=exp.mm_per_px,
+        grain_diameter_mm=exp.grain_diameter_mm,
     )
     pool = None
     if exp.center_px is not None and exp.mm_per_px is not None:
