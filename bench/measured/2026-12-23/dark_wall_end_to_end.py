@@ -1,0 +1,53 @@
+"""Criterion F2 of dark_wall_criteria.md: end to end, auto-calibrated.
+
+    python dark_wall_end_to_end.py OUT.jsonl FILMS_DIR SEED...
+
+Renders the hard survey's draw for each seed with the auto framing and its drawn frame count
+(at most 60) into FILMS_DIR/e<seed> (kept, with the truth pickled beside it, so that two
+versions of the code read the same film), runs ``run_piv`` with nothing given and appends
+``survey_independent.read``'s row. The code is whatever ``shearzone`` PYTHONPATH gives.
+"""
+
+import dataclasses
+import json
+import pickle
+import sys
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+sys.path.insert(0, str(HERE.parents[1]))  # bench/
+from survey_independent import F, hard_case, read  # noqa: E402
+
+import shearzone  # noqa: E402
+
+
+def main() -> None:
+    out_path, films = Path(sys.argv[1]), Path(sys.argv[2])
+    with out_path.open("a") as out:
+        for s in map(int, sys.argv[3:]):
+            c, _auto, _drawn = hard_case(s)
+            side = int(min(1300, 232 / c.mm_per_px))
+            c = dataclasses.replace(
+                c,
+                n_frames=min(c.n_frames, 60),
+                size_px=(int(side * 1.15) // 2 * 2, side // 2 * 2),
+            )
+            folder = films / f"e{s}"
+            tf = folder / "truth.pkl"
+            if tf.exists():
+                truth = pickle.loads(tf.read_bytes())
+            else:
+                truth = F.render_case(c, folder)
+                tf.write_bytes(pickle.dumps(truth))
+            row = dict(seed=s, code=shearzone.__file__, wall=c.wall, frames=c.n_frames)
+            try:
+                row.update(read(folder, truth, auto=True))
+            except Exception as e:  # refusals are outcomes
+                row["error"] = f"{type(e).__name__}: {str(e)[:200]}"
+            out.write(json.dumps(row, default=float) + "\n")
+            out.flush()
+
+
+if __name__ == "__main__":
+    main()
