@@ -164,13 +164,15 @@ def test_texture_free_surface_is_not_measured(tmp_path):
 
 
 def _calibrate_case(tmp_path, **kw):
+    """Render the case and calibrate on all its frames, given the grain size as run_piv gives
+    the experiment's."""
     case = F.Case(**{**SMALL, **kw})
     truth = F.render_case(case, tmp_path)
     from shearzone.piv import FrameSequence, calibrate
 
     frames = FrameSequence(tmp_path)
     stack = np.array([frames[i] for i in range(len(frames))], dtype=np.float32)
-    return truth, calibrate(stack, cell_radius_mm=100.0)
+    return truth, calibrate(stack, cell_radius_mm=100.0, grain_diameter_mm=case.grain_diameter_mm)
 
 
 def test_wall_as_bright_as_grains_near_frame_edge(tmp_path):
@@ -195,13 +197,12 @@ def test_dark_wall_with_a_gap_before_the_grains(tmp_path):
     assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
 
 
-@pytest.mark.xfail(strict=True, reason="known quiet failure (README): the wall's outer edge")
 def test_wall_textured_like_small_blurred_grains_is_found_or_refused(tmp_path):
     """A grain-grey wall whose fine texture matches 2.9 px grains under a 1.5 px lens blur:
-    the wall search takes the wall's outer edge, one wall width out, with no warning (survey
-    seed 9115, 9 mm wall: 8.3 % off, seeds 1 and 2 alike; this 6 mm wall: 5.7 %). What a user needs:
-    the scale within 1 %, or a CalibrationError asking for the axis and scale. Strict: the
-    test says so the day the failure is fixed."""
+    both wall estimates take the wall's outer edge, one wall width out (survey seed 9115,
+    9 mm wall: 8.3 % off, quietly, until 2026-12-23; this 6 mm wall: 5.7 %). The ring of gaps
+    at the wall's inner edge, well inside the edge found, now refuses it. What a user needs:
+    the scale within 1 %, or a CalibrationError asking for the axis and scale."""
     try:
         truth, cal = _calibrate_case(
             tmp_path,

@@ -32,7 +32,7 @@ from shearzone.errors import CalibrationError
 
 from ._circle import HINT, sample_rays
 from .spectrum import texture_spectrum_or_none
-from .wall_edge import Wall, step_edge, texture_end
+from .wall_edge import Wall, inner_ring, step_edge, texture_end
 from .wall_rays import bright_surround_edge, bright_wall_edge, dark_wall_edge
 from .wall_texture import texture_circle, texture_disk, texture_edge, texture_map
 
@@ -64,6 +64,15 @@ RAY_SCATTER_MAX_PX = 1.0
 #: 0.1-0.25 grain off, on the independent renderer's dark walls, 2-11 px grains, seeds
 #: 9101-9194 and 9300-9389). The step is not moved: real beads touching the wall leave no gap.
 DARK_WALL_GAP_GRAIN = 0.5
+#: A concentric dark ring this many robust standard deviations deep in the angular-median
+#: profile, well inside the edge found (:func:`~shearzone.piv.wall_edge.inner_ring`), at least
+#: ``INNER_RING_DEPTH_MIN`` of the profile's level deep, and in every eighth of the circle at
+#: least a quarter as deep, is a ring of gaps at a wall: the edge found is then not the wall's
+#: inner edge. Measured on
+#: 5-frame films of the hard survey's draws (seeds 9101-9194, 9300-9489): at most 4.9 on 191
+#: walls found rightly, 22-60 on the 6 grain-grey walls whose outer edge was taken.
+INNER_RING_Z_MIN = 10.0
+INNER_RING_DEPTH_MIN = 0.03
 #: The lamp's shading of the beads against the wall (lit limbs on one side of the cell,
 #: shaded ones on the other) reads the edge a little differently on each side; the circle
 #: takes that first harmonic as a shift of its centre, which no scatter about it shows. Its
@@ -264,49 +273,69 @@ def find_wall(
             return float(grain_to_radius * wall.radius_px)
         return _spectrum_grain_px(img, wall)
 
-    gap_hidden = step is not None and _gap_looks_like_wall(img, step)
-    if step is not None and rays is not None:
-        # two estimates of one edge, each within its bias of it, must agree within the sum of
-        # their biases and three of their statistical errors
-        stat = math.hypot(
-            step.fit_rms_px / math.sqrt(step.n_points), rays.fit_rms_px / math.sqrt(rays.n_points)
-        )
-        agree = step.bias_px + rays.bias_px + 3 * stat
-        d_r = step.radius_px - rays.radius_px
-        d_c = math.hypot(
-            step.center_px[0] - rays.center_px[0], step.center_px[1] - rays.center_px[1]
-        )
-        if gap_hidden and -d_r - d_c >= -agree and -d_r + d_c <= grain_px(rays) + agree:
-            # on a wall darker than the gaps the step's departure starts where the grains
-            # begin, a gap inside the wall (DARK_WALL_GAP_GRAIN); the rays' edge lying, all
-            # round, between the step and one grain beyond it is the wall's edge, seen against
-            # that gap (the rays were within -0.02..+0.45 px of the wall where so taken)
-            return rays
-        if abs(d_r) > agree or d_c > agree:
-            raise CalibrationError(
-                f"two estimates of the cell wall's edge disagree: the departure step at radius "
-                f"{step.radius_px:.2f} px, the per-ray crossings at {rays.radius_px:.2f} px "
-                f"({d_c:.2f} px apart in centre; they may differ by {agree:.2f} px); {HINT}"
+    def choose() -> Wall:
+        gap_hidden = step is not None and _gap_looks_like_wall(img, step)
+        if step is not None and rays is not None:
+            # two estimates of one edge, each within its bias of it, must agree within the sum
+            # of their biases and three of their statistical errors
+            stat = math.hypot(
+                step.fit_rms_px / math.sqrt(step.n_points),
+                rays.fit_rms_px / math.sqrt(rays.n_points),
             )
-        return step
-    if step is not None and gap_hidden:
-        # the step alone on a wall darker than the gaps: it may sit a gap inside the wall
-        gap = DARK_WALL_GAP_GRAIN * grain_px(step)
-        return dataclasses.replace(
-            step,
-            bias_px=max(STEP_EDGE_BIAS_PX, gap),
-            center_err_px=math.hypot(
-                step.center_err_px if np.isfinite(step.center_err_px) else 0.0, 0.5 * gap
-            ),
+            agree = step.bias_px + rays.bias_px + 3 * stat
+            d_r = step.radius_px - rays.radius_px
+            d_c = math.hypot(
+                step.center_px[0] - rays.center_px[0], step.center_px[1] - rays.center_px[1]
+            )
+            if gap_hidden and -d_r - d_c >= -agree and -d_r + d_c <= grain_px(rays) + agree:
+                # on a wall darker than the gaps the step's departure starts where the
+                # grains begin, a gap inside the wall (DARK_WALL_GAP_GRAIN); the rays' edge
+                # lying, all round, between the step and one grain beyond it is the wall's
+                # edge, seen against that gap (the rays were within -0.02..+0.45 px of the
+                # wall where so taken)
+                return rays
+            if abs(d_r) > agree or d_c > agree:
+                raise CalibrationError(
+                    f"two estimates of the cell wall's edge disagree: the departure step at "
+                    f"radius {step.radius_px:.2f} px, the per-ray crossings at "
+                    f"{rays.radius_px:.2f} px "
+                    f"({d_c:.2f} px apart in centre; they may differ by {agree:.2f} px); {HINT}"
+                )
+            return step
+        if step is not None and gap_hidden:
+            # the step alone on a wall darker than the gaps: it may sit a gap inside the wall
+            gap = DARK_WALL_GAP_GRAIN * grain_px(step)
+            return dataclasses.replace(
+                step,
+                bias_px=max(STEP_EDGE_BIAS_PX, gap),
+                center_err_px=math.hypot(
+                    step.center_err_px if np.isfinite(step.center_err_px) else 0.0, 0.5 * gap
+                ),
+            )
+        if step is not None:
+            return step
+        if rays is not None:
+            return rays
+        raise CalibrationError(
+            f"the cell wall's edge could not be found where the grain texture ends "
+            f"({'; '.join(tried)}); {HINT}"
         )
-    if step is not None:
-        return step
-    if rays is not None:
-        return rays
-    raise CalibrationError(
-        f"the cell wall's edge could not be found where the grain texture ends "
-        f"({'; '.join(tried)}); {HINT}"
-    )
+
+    wall = choose()
+    ring = inner_ring(img, wall, grain_px=grain_px(wall))
+    if (
+        ring is not None
+        and ring.z >= INNER_RING_Z_MIN
+        and ring.depth_rel >= INNER_RING_DEPTH_MIN
+        and ring.worst_eighth_rel >= 0.25 * ring.depth_rel
+    ):
+        raise CalibrationError(
+            f"a concentric ring of gaps lies {wall.radius_px - ring.radius_px:.1f} px inside the "
+            f"cell wall's edge found at radius {wall.radius_px:.1f} px: that edge may be the "
+            f"outer edge of a wall textured like the grains, the inner edge near "
+            f"{ring.radius_px:.0f} px; {HINT}"
+        )
+    return wall
 
 
 def _spectrum_grain_px(img: np.ndarray, wall: Wall) -> float:

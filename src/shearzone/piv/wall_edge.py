@@ -27,13 +27,21 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
-from scipy import special
+from scipy import ndimage, special
 
 from shearzone.errors import CalibrationError
 
 from ._circle import HINT, fit_circle, sample_rays
 
-__all__ = ["Wall", "angular_texture", "harmonic_errors", "step_edge", "texture_end"]
+__all__ = [
+    "InnerRing",
+    "Wall",
+    "angular_texture",
+    "harmonic_errors",
+    "inner_ring",
+    "step_edge",
+    "texture_end",
+]
 
 #: How far inside the edge (px, beyond three blur widths) the step fit looks at the grains.
 INNER_FIT_PX = 2.0
@@ -443,3 +451,89 @@ def texture_end(frames: np.ndarray, cx: float, cy: float, r_guess: float) -> flo
         return float("nan")
     j = int(below[0])
     return float(rho[j - 1] + (t[j - 1] - half) / (t[j - 1] - t[j]) * (rho[j] - rho[j - 1]))
+
+
+@dataclass(frozen=True)
+class InnerRing:
+    """The deepest concentric dark ring inside a wall's edge (:func:`inner_ring`).
+
+    Attributes
+    ----------
+    radius_px : float
+        Its radius (px).
+    z : float
+        Its depth below the running median of the angular-median profile, over that
+        profile's own robust scatter (1).
+    depth_rel : float
+        Its depth over the profile's level (1).
+    worst_eighth_rel : float
+        The least depth over the eight eighths of the circle, over the profile's level (1).
+    """
+
+    radius_px: float
+    z: float
+    depth_rel: float
+    worst_eighth_rel: float
+
+
+def inner_ring(
+    image: np.ndarray, wall: Wall, *, grain_px: float, n_rays: int = 1440
+) -> InnerRing | None:
+    """The deepest concentric dark ring well inside `wall`'s edge: a ring of gaps at a wall.
+
+    The angular median of the image along circles about the wall's centre, from
+    ``max(0.6 R, R - max(40 px, 0.2 R))`` to ``R - (1.5 grain + 3 blur + 2 px)`` (clear of
+    the gaps and the next row of grains at the edge found), less its running median over ``4 grain + 6 px``.
+    A granular surface has no concentric ring: the profile's dips are its packing's noise
+    (up to 4.9 times its robust scatter on 191 rightly found walls of the independent
+    renderer, 2-16 px grains). Whole grains against a wall leave a ring of gaps, 20-60
+    times the scatter where the edge found was the outer edge of a grain-textured wall.
+
+    Parameters
+    ----------
+    image : ndarray, shape (rows, columns)
+        A grey frame or the mean of a few.
+    wall : Wall
+        The edge found.
+    grain_px : float
+        Grain diameter (px).
+    n_rays : int
+        Rays sampled.
+
+    Returns
+    -------
+    InnerRing or None
+        None when the band is too narrow or too little of it is in the frame.
+    """
+    (cx, cy), r0 = wall.center_px, wall.radius_px
+    blur = wall.blur_px if np.isfinite(wall.blur_px) else 0.7
+    lo = max(0.6 * r0, r0 - max(40.0, 0.2 * r0))
+    rho = np.arange(lo, r0 - (1.5 * grain_px + 3 * blur + 2.0), 0.5)
+    win = round((4 * grain_px + 6.0) / 0.5) | 1
+    if len(rho) < win:
+        return None
+    theta = 2 * np.pi * (np.arange(n_rays) + 0.5) / n_rays
+    prof, ok = sample_rays(np.asarray(image, dtype=np.float32), cx, cy, rho, theta)
+    if ok.sum() < n_rays // 4:
+        return None
+    prof = prof[ok]
+
+    def dips(rows: np.ndarray) -> tuple[np.ndarray, float]:
+        med = np.median(rows, axis=0)
+        base = ndimage.median_filter(med, size=win, mode="nearest")
+        return med - base, float(np.median(base))
+
+    resid, level = dips(prof)
+    noise = 1.4826 * float(np.median(np.abs(resid - np.median(resid))))
+    k = int(np.argmin(resid))
+    depth = -float(resid[k])
+    eighths = []
+    for part in np.array_split(prof, 8):
+        res_p, _ = dips(part)
+        eighths.append(-float(res_p[max(0, k - 2) : k + 3].min()))
+    return InnerRing(
+        radius_px=float(rho[k]),
+        z=depth / max(noise, 1e-6 * max(abs(level), 1.0)),
+        depth_rel=depth / max(abs(level), 1e-6),
+        worst_eighth_rel=min(eighths) / max(abs(level), 1e-6),
+    )
