@@ -68,9 +68,10 @@ DARK_WALL_GAP_GRAIN = 0.5
 #: profile, well inside the edge found (:func:`~shearzone.piv.wall_edge.inner_ring`), at least
 #: ``INNER_RING_DEPTH_MIN`` of the profile's level deep, and in every eighth of the circle at
 #: least a quarter as deep, is a ring of gaps at a wall: the edge found is then not the wall's
-#: inner edge. Measured on
-#: 5-frame films of the hard survey's draws (seeds 9101-9194, 9300-9489): at most 4.9 on 191
-#: walls found rightly, 22-60 on the 6 grain-grey walls whose outer edge was taken.
+#: inner edge. Measured on 5-frame films of the hard survey's draws (seeds 9101-9194,
+#: 9300-9489): at most 4.1 on the 153 walls found rightly that the band could check, 20-61 on
+#: the 6 grain-grey walls whose outer edge was taken; on fresh seeds 9500-9679 all 4 outer
+#: edges refused, none of 171 right walls (bench/measured/2026-12-23/outer_edge_criteria.md).
 INNER_RING_Z_MIN = 10.0
 INNER_RING_DEPTH_MIN = 0.03
 #: The lamp's shading of the beads against the wall (lit limbs on one side of the cell,

@@ -483,11 +483,12 @@ def inner_ring(
 
     The angular median of the image along circles about the wall's centre, from
     ``max(0.6 R, R - max(40 px, 0.2 R))`` to ``R - (1.5 grain + 3 blur + 2 px)`` (clear of
-    the gaps and the next row of grains at the edge found), less its running median over ``4 grain + 6 px``.
-    A granular surface has no concentric ring: the profile's dips are its packing's noise
-    (up to 4.9 times its robust scatter on 191 rightly found walls of the independent
-    renderer, 2-16 px grains). Whole grains against a wall leave a ring of gaps, 20-60
-    times the scatter where the edge found was the outer edge of a grain-textured wall.
+    the gaps and the next row of grains at the edge found), less its running median over
+    ``4 grain + 6 px``. A granular surface has no concentric ring: the profile's dips are
+    its packing's noise (up to 4.1 times its robust scatter on 153 rightly found walls of the
+    independent renderer, 2-16 px grains, seeds 9101-9489). Whole grains against a wall
+    leave a ring of gaps, 20-60 times the scatter where the edge found was the outer edge of
+    a grain-textured wall.
 
     Parameters
     ----------
