@@ -1,6 +1,6 @@
 """Random films of the independent renderer: is any of them quietly wrong?
 
-    python survey_independent.py [--hard] SEED0 N [FOLDER]
+    python survey_independent.py [--hard] [--fmt FMT] SEED0 N [FOLDER]
 
 One JSON row per film on stdout: what was drawn, then `bench_piv_independent.evaluate`'s
 numbers (RMS of omega/Omega in 5-95 mm, z_rms, omega0's z, axis and scale errors, the rotation
@@ -11,6 +11,8 @@ film is deleted after it is read.
   rad/s, lamp, exposure 0.1-0.9, blur 0.3-1 px, read noise 5-30 e. Run 2026-12-23 on seeds
   9000-9039 (branch omega0s at version 2; its rings are version 3's):
   `survey_independent_rows.jsonl`.
+- ``--fmt mp4`` (or png, tif, jpg): every film in that format; an mp4 film (OpenCV's mp4v,
+  colour) is read from the video.
 - ``--hard``: 0.18-0.5 mm/px, grains 1-4 mm, 8-200 frames, Omega 0.02-1.5 rad/s, blur 0-1.5 px,
   exposure 0.05-1, read noise 5-60 e, drift, polydispersity, vacancies, PNG/TIFF/JPEG, and the
   calibration found from the wall on half of the films. Run on seeds 9100-9140 (main f74c280):
@@ -23,6 +25,7 @@ copy of the evaluation: `rms_z` for `z_rms`, warnings cut at 80 or 100 character
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import shutil
 import sys
@@ -109,10 +112,12 @@ def hard_case(seed: int) -> tuple[Any, bool, dict[str, Any]]:
 def read(folder: Path, truth, *, auto: bool) -> dict[str, Any]:
     """Run the PIV on one film (the axis and scale given unless `auto`) and judge it."""
     kw = {} if auto else dict(center_px=truth.center_px, mm_per_px=truth.mm_per_px)
+    video = folder / "footage.mp4"
+    src = video if video.exists() else folder
     t0 = time.time()
     with warnings.catch_warnings(record=True) as wl:
         warnings.simplefilter("always")
-        ds = run_piv(folder, progress=False, **kw)
+        ds = run_piv(src, progress=False, **kw)
     row: dict[str, Any] = dict(t_piv=time.time() - t0)
     row["warnings"] = sorted({str(w.message)[:100] for w in wl})
     row.update(evaluate(ds, truth, {"rms": 0.0}))  # n_valid_bad: valid rings beyond 5 sigma
@@ -133,6 +138,7 @@ def read(folder: Path, truth, *, auto: bool) -> dict[str, Any]:
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--hard", action="store_true", help="the harder draws (module notes)")
+    ap.add_argument("--fmt", help="write every film in this format (png, tif, jpg, mp4)")
     ap.add_argument("seed0", type=int)
     ap.add_argument("n", type=int)
     ap.add_argument("folder", nargs="?", default="survey_films", type=Path)
@@ -140,6 +146,9 @@ def main(argv: list[str] | None = None) -> None:
     draw = hard_case if a.hard else easy_case
     for seed in range(a.seed0, a.seed0 + a.n):
         c, auto, drawn = draw(seed)
+        if a.fmt:
+            c = dataclasses.replace(c, fmt=a.fmt)
+            drawn["fmt"] = a.fmt
         row: dict[str, Any] = dict(seed=seed, auto=auto, mmpp=c.mm_per_px, **drawn)
         row.update(
             grain_px=c.grain_diameter_mm / c.mm_per_px,
