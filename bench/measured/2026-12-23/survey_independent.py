@@ -13,6 +13,8 @@ film is deleted after it is read.
   `survey_independent_rows.jsonl`.
 - ``--fmt mp4`` (or png, tif, jpg): every film in that format; an mp4 film (OpenCV's mp4v,
   colour) is read from the video.
+- ``--auto`` (with ``--hard``): every film auto-calibrated, framed for it; ``--max-side``
+  skips draws whose frame is wider than that (a faster, coarser sample).
 - ``--hard``: 0.18-0.5 mm/px, grains 1-4 mm, 8-200 frames, Omega 0.02-1.5 rad/s, blur 0-1.5 px,
   exposure 0.05-1, read noise 5-60 e, drift, polydispersity, vacancies, PNG/TIFF/JPEG, and the
   calibration found from the wall on half of the films. Run on seeds 9100-9140 (main f74c280):
@@ -139,6 +141,12 @@ def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--hard", action="store_true", help="the harder draws (module notes)")
     ap.add_argument("--fmt", help="write every film in this format (png, tif, jpg, mp4)")
+    ap.add_argument(
+        "--auto",
+        action="store_true",
+        help="--hard draws all auto-calibrated, framed as such (side min(1300, 232 / mm_per_px))",
+    )
+    ap.add_argument("--max-side", type=int, help="skip draws whose frame is wider (px)")
     ap.add_argument("seed0", type=int)
     ap.add_argument("n", type=int)
     ap.add_argument("folder", nargs="?", default="survey_films", type=Path)
@@ -149,6 +157,13 @@ def main(argv: list[str] | None = None) -> None:
         if a.fmt:
             c = dataclasses.replace(c, fmt=a.fmt)
             drawn["fmt"] = a.fmt
+        if a.auto and not auto:
+            side = int(min(1300, 232 / c.mm_per_px))
+            w = int(side * c.size_px[0] / c.size_px[1]) // 2 * 2
+            c, auto = dataclasses.replace(c, size_px=(w, side // 2 * 2)), True
+        if a.max_side and max(c.size_px) > a.max_side:
+            print(json.dumps(dict(seed=seed, skipped=f"frame {c.size_px} over --max-side")))
+            continue
         row: dict[str, Any] = dict(seed=seed, auto=auto, mmpp=c.mm_per_px, **drawn)
         row.update(
             grain_px=c.grain_diameter_mm / c.mm_per_px,
