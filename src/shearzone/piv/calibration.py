@@ -58,11 +58,13 @@ RAY_EDGE_BIAS_PX = 0.5
 RAY_SCATTER_MAX_PX = 1.0
 #: On a wall darker than the gaps between the grains the departure step measures where the
 #: grains begin: whole grains leave a gap of floor at the wall, from none to under one grain
-#: wide (else another grain would fit). Where the step alone finds such a wall, half that
-#: range is stated as the radius's bias, in grains, and each centre component gains half of
-#: its half-grain range, in quadrature (measured: the step 0.3-0.52 grain inside, its centre
-#: 0.1-0.25 grain off, on the independent renderer's dark walls, 2-11 px grains, seeds
-#: 9101-9194 and 9300-9389). The step is not moved: real beads touching the wall leave no gap.
+#: wide (else another grain would fit). Where the step alone finds such a wall, its bias is
+#: the gap's mean, at most half of that range (this, in grains) and at most sqrt(3) times the
+#: step's fitted width (a gap spread evenly widens it by its standard deviation); each centre
+#: component gains half of the bias, in quadrature (measured: the step 0.3-0.52 grain inside,
+#: its centre 0.1-0.25 grain off, on the independent renderer's dark walls, 2-11 px grains,
+#: seeds 9101-9194 and 9300-9389; sqrt(3) times the width bounded all 17 step-alone cases).
+#: The step is not moved: real beads touching the wall leave no gap.
 DARK_WALL_GAP_GRAIN = 0.5
 #: A concentric dark ring this many robust standard deviations deep in the angular-median
 #: profile, well inside the edge found (:func:`~shearzone.piv.wall_edge.inner_ring`), at least
@@ -304,8 +306,12 @@ def find_wall(
                 )
             return step
         if step is not None and gap_hidden:
-            # the step alone on a wall darker than the gaps: it may sit a gap inside the wall
-            gap = DARK_WALL_GAP_GRAIN * grain_px(step)
+            # the step alone where a gap would look like the wall: it may sit a gap inside
+            # the wall, by the gap's mean, at most sqrt(3) times the spread that widens the
+            # step (a gap even on [0, g): mean g / 2, sd g / sqrt(12)), and at most half a
+            # grain (DARK_WALL_GAP_GRAIN)
+            width = step.blur_px if np.isfinite(step.blur_px) else np.inf
+            gap = min(math.sqrt(3.0) * width, DARK_WALL_GAP_GRAIN * grain_px(step))
             return dataclasses.replace(
                 step,
                 bias_px=max(STEP_EDGE_BIAS_PX, gap),
