@@ -138,7 +138,7 @@ def _judge(ds, truth, r_min: float, r_max: float) -> dict[str, float]:
 def test_auto_calibrated_photo_footage_is_honest(tmp_path, photo, wall):
     # a whole run on footage with no calibration given: the axis and scale from the wall, the
     # scale's error in omega_err (0.5 px of bias over 220 px, 0.23 %, before the dark-wall gap's
-    # half grain: 1.0 % since 2026-12-23, README); grains about 6 px
+    # mean, up to sqrt(3) x the step's width: 0.40 % since 2026-12-23, README); grains about 6 px
     # (zoom 0.6), the shear zone at 60 mm (132 px), Omega moving the core 0.7 px a frame at 30 mm
     case = _case(photo=photo, wall=wall, zoom=0.6, n_frames=20, supersample=3, seed=31)
     truth = P.render_photo_case(case, tmp_path)
