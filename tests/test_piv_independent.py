@@ -197,6 +197,19 @@ def test_dark_wall_with_a_gap_before_the_grains(tmp_path):
     assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
 
 
+def test_dark_wall_found_by_the_step_alone_states_the_gap(tmp_path):
+    # 3.25 px grains under a 1.2 px blur: the rays find no clear gap to cross, and the step
+    # alone finds the wall, where the grains begin, 1.4 px inside it. The gap's bias (its
+    # mean: at most half a grain, at most sqrt(3) times the step's width) must cover that as
+    # the radius's stated error, as run_piv carries it; with main's 0.5 px it was 2.75 errors
+    truth, cal = _calibrate_case(
+        tmp_path, wall="dark", grain_diameter_mm=1.3, psf_sigma_px=1.2, n_frames=4, seed=2
+    )
+    sd = np.hypot(cal.wall_fit_rms_px / np.sqrt(cal.n_edge_points), cal.wall_edge_bias_px)
+    assert cal.wall_edge_bias_px > 0.5
+    assert abs(cal.wall_radius_px - 100.0 / truth.mm_per_px) <= sd
+
+
 def test_wall_textured_like_small_blurred_grains_is_found_or_refused(tmp_path):
     """A grain-grey wall whose fine texture matches 2.9 px grains under a 1.5 px lens blur:
     both wall estimates take the wall's outer edge, one wall width out (survey seed 9115,

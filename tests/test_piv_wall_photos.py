@@ -72,6 +72,9 @@ def test_wall_found_within_its_stated_error(tmp_path, photo, wall, zoom):
     # within the stated error (one sigma: the bias bound is a bound, measured up to 0.16 px on
     # these photographs)
     assert abs(cal.wall_radius_px - r_true) <= sd, (cal.wall_radius_px, r_true, sd)
+    # a sharp cut widens the step by the optics alone (0.5-0.63 px here), so a dark or grey
+    # wall's possible gap costs at most sqrt(3) times that (0.87-1.09 px), not half a grain
+    assert cal.wall_edge_bias_px <= 1.2, cal.wall_edge_bias_px
     # the axis: measured within 0.19 px on photographs (the sectors' scatter, 0.05-0.47 px,
     # over about 70 sectors); 0.5 px is where the flow's check would start to act
     d = math.hypot(cal.center_px[0] - truth.center_px[0], cal.center_px[1] - truth.center_px[1])
