@@ -32,7 +32,7 @@ from shearzone.errors import CalibrationError
 
 from ._circle import HINT, sample_rays
 from .spectrum import texture_spectrum_or_none
-from .wall_edge import Wall, inner_ring, step_edge, texture_end
+from .wall_edge import Wall, inner_ring, step_edge, texture_end, wall_band_start_px
 from .wall_rays import bright_surround_edge, bright_wall_edge, dark_wall_edge
 from .wall_texture import texture_circle, texture_disk, texture_edge, texture_map
 
@@ -167,9 +167,7 @@ def wall_center_error(wall: Wall, frames: np.ndarray) -> float:
         stat = wall.fit_rms_px / math.sqrt(max(wall.n_points, 1) / 2)
     arr = np.asarray(frames, dtype=np.float32)
     first = arr if arr.ndim == 2 else arr[0]
-    spec = texture_spectrum_or_none(first, wall.center_px, wall.radius_px)
-    grain = AXIS_SHADING_MIN_GRAIN_PX if spec is None else spec.grain_px
-    shading = AXIS_SHADING_PX2 / max(grain, AXIS_SHADING_MIN_GRAIN_PX)
+    shading = AXIS_SHADING_PX2 / _spectrum_grain_px(first, wall)
     return float(math.hypot(stat, shading))
 
 
@@ -215,7 +213,10 @@ def find_wall(
     On a wall darker than the gaps, the step is where the grains begin, which can be a gap
     of up to a grain inside the wall: the per-ray crossings, which see the wall against that
     gap, are taken when they lie between the step and a grain beyond it; where the step alone
-    finds such a wall, its bias is half a grain (``DARK_WALL_GAP_GRAIN``).
+    finds such a wall, its bias is the gap's mean: at most half a grain
+    (``DARK_WALL_GAP_GRAIN``) and at most sqrt(3) times the step's fitted width. An edge with
+    a concentric ring of gaps well inside it (:func:`~shearzone.piv.wall_edge.inner_ring`) is
+    refused: it may be the outer edge of a wall textured like the grains.
     """
     arr = np.asarray(image, dtype=np.float32)
     stack = arr if arr.ndim == 3 else arr[None]
@@ -256,9 +257,8 @@ def find_wall(
         step = dataclasses.replace(where_texture_ends(fit, "step"), bias_px=STEP_EDGE_BIAS_PX)
     except CalibrationError as exc:
         tried.append(str(exc).split(";")[0])
-    dark = _wall_darker_than_gaps(img, (cx_t, cy_t, r_t, rms_t))
     try:
-        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays, dark=dark)
+        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays)
         # crossings on one sharp edge scatter by its blur, well under a pixel (0.15-0.25 px
         # measured on both renderers and the photographs); rays scattering by more do not see
         # one edge (a brick wall's courses: 2.4 px, the radius 1.2 px out)
@@ -358,8 +358,7 @@ def _gap_looks_like_wall(img: np.ndarray, step: Wall) -> bool:
     beyond the step's edge (where it took the wall's, past the blur) lies nearer the gaps
     between the grains inside (their 10th percentile) than the grains (their median)."""
     (cx, cy), r = step.center_px, step.radius_px
-    blur = step.blur_px if np.isfinite(step.blur_px) else 0.7
-    a = max(2.0, 3.0 * blur) + 0.5
+    a = wall_band_start_px(step.blur_px)
     theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
     rho = np.arange(r - a - 8.0, r + a + 4.0 + 1e-9, 0.5)
     prof, ok = sample_rays(img, cx, cy, rho, theta)
@@ -373,36 +372,8 @@ def _gap_looks_like_wall(img: np.ndarray, step: Wall) -> bool:
     return beyond < gaps + 0.5 * (grains - gaps)
 
 
-def _wall_darker_than_gaps(
-    img: np.ndarray, circle: tuple[float, float, float, float]
-) -> bool | None:
-    """Whether the band beyond the texture circle is darker than the gaps inside it (the
-    median over rays of the wall's median against the gaps' 10th percentile); None when too
-    little of the wall is inside the frame."""
-    cx_t, cy_t, r_t, rms_t = circle
-    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
-    band = _band(r_t, rms_t)
-    rho = np.arange(r_t - 2 * band, r_t + 1.5 * band, 0.5)
-    prof, ok = sample_rays(img, cx_t, cy_t, rho, theta)
-    if ok.sum() < 16:
-        return None
-    wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
-    gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
-    return bool(np.median(wall - gaps) < 0)
-
-
-def _band(r_t: float, rms_t: float) -> float:
-    """Half-width (px) of the band searched about the texture circle: wider when it is poor."""
-    return max(8.0, 0.02 * r_t, 3 * rms_t)
-
-
 def _ray_edge(
-    img: np.ndarray,
-    tex: np.ndarray,
-    circle: tuple[float, float, float, float],
-    n_rays: int,
-    *,
-    dark: bool | None,
+    img: np.ndarray, tex: np.ndarray, circle: tuple[float, float, float, float], n_rays: int
 ) -> Wall:
     """The per-ray edge search (:mod:`~shearzone.piv.wall_rays`) seeded by the texture circle.
 
@@ -434,11 +405,16 @@ def _ray_edge(
     except CalibrationError as exc:
         tried.append(str(exc).split(";")[0])
     # seeded by the texture circle: polarity from the wall against the gaps
-    if dark is None:
+    theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
+    band = max(8.0, 0.02 * r_t, 3 * rms_t)  # wider when the texture circle is poor
+    rho = np.arange(r_t - 2 * band, r_t + 1.5 * band, 0.5)
+    prof, ok = sample_rays(img, cx_t, cy_t, rho, theta)
+    if ok.sum() < 16:
         raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
-    band = _band(r_t, rms_t)
+    wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
+    gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
     try:
-        if dark:  # the wall is darker than the gaps between grains
+        if np.median(wall - gaps) < 0:  # the wall is darker than the gaps between grains
             fit = dark_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
         else:
             fit = bright_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)

@@ -41,6 +41,7 @@ __all__ = [
     "inner_ring",
     "step_edge",
     "texture_end",
+    "wall_band_start_px",
 ]
 
 #: How far inside the edge (px, beyond three blur widths) the step fit looks at the grains.
@@ -134,6 +135,13 @@ def harmonic_errors(theta: np.ndarray, resid: np.ndarray) -> tuple[float, float]
     center = math.sqrt(max(power / 2, s2 / (n / 2)))
     radius = math.sqrt(max(power / 4, s2 / n))
     return center, radius
+
+
+def wall_band_start_px(blur_px: float) -> float:
+    """How far beyond an edge of width `blur_px` (px; 0.7 when NaN) :func:`step_edge` takes
+    the wall's level: past three blur widths, at least 2 px, plus half a pixel (px)."""
+    blur = blur_px if np.isfinite(blur_px) else 0.7
+    return max(2.0, 3.0 * blur) + 0.5
 
 
 def _step_terms(p: np.ndarray, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -338,7 +346,7 @@ def step_edge(
         # is still wall there; the grains' step significance from 6 px inside. The fit sees the
         # wall band and, inside, INNER_FIT_PX plus the blur: the grains' departure is not flat
         # over more (whole grains against a wall leave a ring of gaps, then a row of tops)
-        a = max(2.0, 3.0 * blur) + 0.5
+        a = wall_band_start_px(blur)
         w_in = slack + INNER_FIT_PX + 3.0 * blur
         rho = np.arange(r - max(w_in, 8.0 + slack), r + a + 5.0 + 1e-9, 0.25)
         wall_sel = (rho >= r + a) & (rho <= r + a + 5.0)
