@@ -17,7 +17,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parents[1]))  # bench/
-from survey_independent import F, hard_case, read  # noqa: E402
+from survey_independent import F, auto_frame_px, hard_case, read  # noqa: E402
 
 import shearzone  # noqa: E402
 
@@ -27,11 +27,10 @@ def main() -> None:
     with out_path.open("a") as out:
         for s in map(int, sys.argv[3:]):
             c, _auto, _drawn = hard_case(s)
-            side = int(min(1300, 232 / c.mm_per_px))
             c = dataclasses.replace(
                 c,
                 n_frames=min(c.n_frames, 60),
-                size_px=(int(side * 1.15) // 2 * 2, side // 2 * 2),
+                size_px=auto_frame_px(c.mm_per_px, 1.15),
             )
             folder = films / f"e{s}"
             tf = folder / "truth.pkl"

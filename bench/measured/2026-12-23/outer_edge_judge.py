@@ -3,22 +3,11 @@
 python outer_edge_judge.py BRANCH.jsonl[,MORE] MAIN.jsonl[,MORE]
 """
 
-import json
 import sys
+from pathlib import Path
 
-
-def load(files: str) -> dict[int, dict]:
-    rows: dict[int, dict] = {}
-    for f in files.split(","):
-        with open(f) as fh:
-            for line in fh:
-                r = json.loads(line)
-                rows[r["seed"]] = r
-    return rows
-
-
-def refused(r: dict) -> bool:
-    return "error" in r
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from dark_wall_judge import load, refused
 
 
 def main() -> None:

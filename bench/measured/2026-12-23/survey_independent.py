@@ -44,6 +44,13 @@ from bench_piv_independent import F, evaluate  # noqa: E402
 from shearzone.piv import run_piv  # noqa: E402
 
 
+def auto_frame_px(mm_per_px: float, aspect: float) -> tuple[int, int]:
+    """Frame (columns, rows) that holds the whole cell and its wall at `mm_per_px`, as for
+    auto-calibration: ``min(1300, 232 / mm_per_px)`` rows, `aspect` times as many columns."""
+    side = int(min(1300, 232 / mm_per_px))
+    return int(side * aspect) // 2 * 2, side // 2 * 2
+
+
 def easy_case(seed: int) -> tuple[Any, bool, dict[str, Any]]:
     """The default survey's film for `seed`: the case, whether calibrated, what was drawn."""
     rng = np.random.default_rng(seed)
@@ -81,7 +88,7 @@ def hard_case(seed: int) -> tuple[Any, bool, dict[str, Any]]:
     kind = str(rng.choice(["rough", "smooth", "smooth", "still"]))
     amp = {"rough": 1.0, "smooth": float(rng.uniform(0.005, 0.1)), "still": 0.0}[kind]
     auto = bool(rng.random() < 0.5)
-    side = int(min(1300, 232 / mmpp)) if auto else int(min(1100, rng.uniform(160, 232) / mmpp))
+    side = auto_frame_px(mmpp, 1.0)[1] if auto else int(min(1100, rng.uniform(160, 232) / mmpp))
     c = F.Case(
         size_px=(int(side * rng.uniform(1.0, 1.3)) // 2 * 2, side // 2 * 2),
         mm_per_px=mmpp,
@@ -158,9 +165,8 @@ def main(argv: list[str] | None = None) -> None:
             c = dataclasses.replace(c, fmt=a.fmt)
             drawn["fmt"] = a.fmt
         if a.auto and not auto:
-            side = int(min(1300, 232 / c.mm_per_px))
-            w = int(side * c.size_px[0] / c.size_px[1]) // 2 * 2
-            c, auto = dataclasses.replace(c, size_px=(w, side // 2 * 2)), True
+            size = auto_frame_px(c.mm_per_px, c.size_px[0] / c.size_px[1])
+            c, auto = dataclasses.replace(c, size_px=size), True
         if a.max_side and max(c.size_px) > a.max_side:
             print(json.dumps(dict(seed=seed, skipped=f"frame {c.size_px} over --max-side")))
             continue
