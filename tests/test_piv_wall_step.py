@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from shearzone.piv import wall_edge
 
@@ -90,3 +91,14 @@ def test_inner_ring_sees_the_gaps_at_a_wall_inside_the_edge(rng: np.random.Gener
     # a random packing has no concentric ring: its deepest dip is its noise's (2.1-3.4 over
     # the four draws; the independent renderer's right walls read at most 4.9)
     assert ring.z < INNER_RING_Z_MIN
+
+
+@pytest.mark.parametrize("grain_mm", [0.0, -1.0, float("nan"), 150.0])
+def test_calibrate_refuses_an_impossible_grain_size(grain_mm: float) -> None:
+    # the grain size sizes the gap at a dark wall and the inner-ring check's band: a size
+    # that is not a positive length below the cell's radius is an input error, not a guess
+    from shearzone.errors import InputError
+    from shearzone.piv.calibration import calibrate
+
+    with pytest.raises(InputError, match="grain_diameter_mm"):
+        calibrate(np.zeros((64, 64), np.float32), cell_radius_mm=100.0, grain_diameter_mm=grain_mm)

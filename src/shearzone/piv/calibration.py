@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from shearzone.errors import CalibrationError
+from shearzone.errors import CalibrationError, InputError
 
 from ._circle import HINT, sample_rays
 from .spectrum import texture_spectrum_or_none
@@ -541,6 +541,8 @@ def calibrate(
     CalibrationError
         Something is missing and the wall cannot be found; or a given axis lies outside the
         frame; or the wall, where it is seen, contradicts the given axis or scale.
+    InputError
+        `grain_diameter_mm` is not a length between 0 and `cell_radius_mm`.
 
     Notes
     -----
@@ -556,6 +558,11 @@ def calibrate(
     given_c = None if center_px is None else (float(center_px[0]), float(center_px[1]))
     given_s = None if mm_per_px is None else float(mm_per_px)
     _check_given(None, shape, cell_radius_mm, given_c, None, center_tol_px=0, scale_tol=0)
+    if grain_diameter_mm is not None and not (0 < grain_diameter_mm < cell_radius_mm):
+        raise InputError(
+            f"grain_diameter_mm must be between 0 and cell_radius_mm ({cell_radius_mm:g}), "
+            f"got {grain_diameter_mm!r}"
+        )
     g_to_r = None if grain_diameter_mm is None else float(grain_diameter_mm) / cell_radius_mm
     if given_c is not None and given_s is not None:
         # both given: the wall, where it is visible, must agree with them
