@@ -66,6 +66,13 @@ RAY_SCATTER_MAX_PX = 1.0
 #: seeds 9101-9194 and 9300-9389; sqrt(3) times the width bounded all 17 step-alone cases).
 #: The step is not moved: real beads touching the wall leave no gap.
 DARK_WALL_GAP_GRAIN = 0.5
+#: The coarse texture circle is fitted to where the grains end, which whole grains leave a gap
+#: of floor inside the wall, anywhere from none to under one grain wide: a gap that varies
+#: round the circle moves that circle's centre by the gap's first angular harmonic, at most
+#: 2 / pi of a grain (a gap of one grain on one half of the circle, none on the other). The
+#: per-ray edge's centre may lie this far (in grains) from the texture circle's, or the
+#: earlier bound, whichever is larger.
+TEXTURE_GAP_CENTRE = 2.0 / math.pi
 #: A concentric dark ring this many robust standard deviations deep in the angular-median
 #: profile, well inside the edge found (:func:`~shearzone.piv.wall_edge.inner_ring`), at least
 #: ``INNER_RING_DEPTH_MIN`` of the profile's level deep, and in every eighth of the circle at
@@ -258,7 +265,14 @@ def find_wall(
     except CalibrationError as exc:
         tried.append(str(exc).split(";")[0])
     try:
-        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays)
+        # the grain size at the seed: how far a gap of whole grains can move the texture
+        # circle's centre
+        g_seed = (
+            float(grain_to_radius * r_t)
+            if grain_to_radius is not None
+            else _spectrum_grain_px(img, Wall((cx_t, cy_t), r_t, rms_t, 0))
+        )
+        fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays, grain_px=g_seed)
         # crossings on one sharp edge scatter by its blur, well under a pixel (0.15-0.25 px
         # measured on both renderers and the photographs); rays scattering by more do not see
         # one edge (a brick wall's courses: 2.4 px, the radius 1.2 px out)
@@ -373,14 +387,20 @@ def _gap_looks_like_wall(img: np.ndarray, step: Wall) -> bool:
 
 
 def _ray_edge(
-    img: np.ndarray, tex: np.ndarray, circle: tuple[float, float, float, float], n_rays: int
+    img: np.ndarray,
+    tex: np.ndarray,
+    circle: tuple[float, float, float, float],
+    n_rays: int,
+    *,
+    grain_px: float = 0.0,
 ) -> Wall:
     """The per-ray edge search (:mod:`~shearzone.piv.wall_rays`) seeded by the texture circle.
 
     First seeded by the bright cell on a dark surround; when that fails or disagrees with the
     texture, seeded by the texture circle with the polarity of the wall against the gaps. A fit
     is accepted only when its radius is within ``max(4 px, 1.5 %)`` of where the texture map
-    ends and its centre within ``max(3 px, 1 %)`` of the texture circle's.
+    ends and its centre within ``max(3 px, 1 %, (2 / pi) grain_px)`` of the texture circle's
+    (``TEXTURE_GAP_CENTRE``: a gap of whole grains at the wall moves that circle's centre).
     """
     cx_t, cy_t, r_t, rms_t = circle
     _r, drop = texture_edge(tex, cx_t, cy_t, r_t)
@@ -393,7 +413,8 @@ def _ray_edge(
         return (
             abs(r - r_e) <= max(4.0, 0.015 * r)
             and abs(r - r_t) <= max(6.0, 0.025 * r)
-            and math.hypot(cx - cx_t, cy - cy_t) <= max(3.0, 0.01 * r)
+            and math.hypot(cx - cx_t, cy - cy_t)
+            <= max(3.0, 0.01 * r, TEXTURE_GAP_CENTRE * grain_px)
         )
 
     tried = []
