@@ -197,6 +197,21 @@ def test_dark_wall_with_a_gap_before_the_grains(tmp_path):
     assert abs(cal.mm_per_px / truth.mm_per_px - 1) < 2e-3
 
 
+@pytest.mark.parametrize("seed", [1, 2])
+def test_dark_wall_behind_a_wide_gap_of_large_grains(tmp_path, seed):
+    # 12.5 px grains leave a gap of floor up to a grain wide at a dark wall. The departure step
+    # then finds no clear edge (seed 1, refused until 2026-12-24) or where the grains begin
+    # (seed 2: 5.8 px inside, 2 px off in centre). The rays see the wall against that floor,
+    # but their centre lay 4-6 px from the coarse texture circle's, which the gap moves, and
+    # was refused. Within the rays' bias bound (RAY_EDGE_BIAS_PX, 0.5 px) now.
+    truth, cal = _calibrate_case(
+        tmp_path, wall="dark", grain_diameter_mm=5.0, n_frames=4, seed=seed
+    )
+    cx, cy = truth.center_px
+    assert np.hypot(cal.center_px[0] - cx, cal.center_px[1] - cy) < 0.5
+    assert abs(cal.wall_radius_px - 100.0 / truth.mm_per_px) < 0.5
+
+
 def test_dark_wall_found_by_the_step_alone_states_the_gap(tmp_path):
     # 3.25 px grains under a 1.2 px blur: the rays find no clear gap to cross, and the step
     # alone finds the wall, where the grains begin, 1.4 px inside it. The gap's bias (its
