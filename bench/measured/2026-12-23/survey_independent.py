@@ -136,6 +136,8 @@ def read(folder: Path, truth, *, auto: bool) -> dict[str, Any]:
     z = (ds.omega_norm.values - truth.omega_norm(r)) * abs(ds.attrs["omega_drive"])
     z = z / ds.omega_err.values
     row.update(
+        center_source=ds.attrs.get("center_source"),
+        axis_err_stated_px=ds.attrs.get("calibration_axis_err_px"),
         valid=int(sel.sum()),
         n_rings=int(band.sum()),
         beyond3=float(np.mean(np.abs(z[sel]) > 3)) if sel.any() else None,
