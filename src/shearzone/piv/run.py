@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import warnings
 from concurrent.futures import ThreadPoolExecutor
@@ -165,15 +166,22 @@ def _checks(
     if params.refine_center:
         given = exp.center_px is not None
         # a given axis is checked like a found one; the flow's own offset from the lamp-facing
-        # highlights (~0.06 grain) sets how small an offset it may act on; the wall's centre is
-        # better than that, so a found axis is moved only for gross offsets
+        # highlights (~0.06 grain) sets how small an offset it may act on. A found axis is
+        # moved only for gross offsets: beyond 1.5 px, and beyond three standard errors of
+        # the difference of two estimates, the wall's centre (its stated error) and the
+        # flow's (its systematic, FLOW_AXIS_BIAS_GRAIN)
+        if given:
+            min_offset = max(0.5, 0.15 * grain_px)
+        else:
+            wall_err = cal.wall_center_err_px if np.isfinite(cal.wall_center_err_px) else 0.0
+            min_offset = max(1.5, 3.0 * math.hypot(wall_err, FLOW_AXIS_BIAS_GRAIN * grain_px))
         chk = check_center(
             frames,
             center,
             cal.mm_per_px,
             fps=exp.fps,
             cell_radius_mm=exp.cell_radius_mm,
-            min_offset_px=max(0.5, 0.15 * grain_px) if given else 1.5,
+            min_offset_px=min_offset,
         )
         centre_attrs = {
             "center_check_offset_px_x": chk.offset_px[0],
