@@ -212,6 +212,23 @@ def test_dark_wall_behind_a_wide_gap_of_large_grains(tmp_path, seed):
     assert abs(cal.wall_radius_px - 100.0 / truth.mm_per_px) < 0.5
 
 
+@pytest.mark.slow
+def test_flow_does_not_move_a_wall_axis_by_its_own_systematic(tmp_path):
+    # 17.5 px grains lit from one side: the flow's axis sits (1.8, 1.0) px off the cell's
+    # (lamp-facing highlights, FLOW_AXIS_BIAS_GRAIN = 0.1 grain a component), while the wall's
+    # centre is good to 0.03 px. Until 2026-12-24 any flow offset over 1.5 px moved a found
+    # axis, here to 2.05 px off; it must now exceed three standard errors of the difference of
+    # the two estimates. 0.5 px: a sixth of the flow's systematic, 15 times the wall's error.
+    case = F.Case(
+        **{**SMALL, "wall": "bright", "grain_diameter_mm": 7.0, "n_frames": 20, "seed": 1}
+    )
+    truth = F.render_case(case, tmp_path)
+    ds = _run(tmp_path, truth, given=False)
+    assert ds.attrs["center_source"] == "wall"
+    cx, cy = truth.center_px
+    assert np.hypot(ds.attrs["center_px_x"] - cx, ds.attrs["center_px_y"] - cy) < 0.5
+
+
 def test_dark_wall_found_by_the_step_alone_states_the_gap(tmp_path):
     # 3.25 px grains under a 1.2 px blur: the rays find no clear gap to cross, and the step
     # alone finds the wall, where the grains begin, 1.4 px inside it. The gap's bias (its

@@ -23,6 +23,10 @@ its stated error is :func:`~shearzone.piv.calibration.wall_center_error`). The f
 only corrects gross errors: the axis
 is moved when the flow's offset exceeds `min_offset_px` (default 1.5 px) and is well measured;
 smaller offsets are reported in the output (``center_check_offset_px_*``) and not applied.
+``run_piv`` asks more of a found axis: three standard errors of the difference of the wall's
+centre and the flow's axis, whose systematic it takes as 0.1 grain a component (on the
+independent renderer the flow sat 0.14-0.17 grain off with grains of 12-19 px, and moved
+six found axes 1.9-3.4 px off, 2026-12-24).
 Measured: an axis 3 px off is brought back to within 0.13 px (``tests/test_piv_centre.py``).
 """
 
