@@ -424,7 +424,7 @@ def _ray_edge(
             return fit
         tried.append("bright surround: edge not where the texture ends")
     except CalibrationError as exc:
-        tried.append(str(exc).split(";")[0])
+        tried.append("bright surround: " + str(exc).split(";")[0])
     # seeded by the texture circle: polarity from the wall against the gaps
     theta = 2 * np.pi * (np.arange(360) + 0.5) / 360
     band = max(8.0, 0.02 * r_t, 3 * rms_t)  # wider when the texture circle is poor
@@ -434,17 +434,19 @@ def _ray_edge(
         raise CalibrationError(f"too little of the cell wall is inside the frame; {HINT}")
     wall = np.median(prof[ok][:, rho > r_t + 0.5 * band], axis=1)
     gaps = np.percentile(prof[ok][:, rho < r_t - 0.5 * band], 10, axis=1)
+    side = "dark" if np.median(wall - gaps) < 0 else "bright"
     try:
-        if np.median(wall - gaps) < 0:  # the wall is darker than the gaps between grains
+        if side == "dark":  # the wall is darker than the gaps between grains
             fit = dark_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
         else:
             fit = bright_wall_edge(img, cx_t, cy_t, r_t, band, n_rays)
         if consistent(fit):
             return fit
-        tried.append("texture-seeded edge not where the texture ends")
+        tried.append(f"{side} wall seeded by the texture: edge not where the texture ends")
     except CalibrationError as exc:
-        tried.append(str(exc).split(";")[0])
-    raise CalibrationError(f"{'; '.join(tried)}; {HINT}")
+        tried.append(f"{side} wall seeded by the texture: " + str(exc).split(";")[0])
+    # one clause (find_wall keeps what comes before the first semicolon)
+    raise CalibrationError(f"{', then '.join(tried)}; {HINT}")
 
 
 def _check_given(
