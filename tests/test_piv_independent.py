@@ -218,7 +218,8 @@ def test_flow_does_not_move_a_wall_axis_by_its_own_systematic(tmp_path):
     # (lamp-facing highlights, FLOW_AXIS_BIAS_GRAIN = 0.1 grain a component), while the wall's
     # centre is good to 0.03 px. Until 2026-12-24 any flow offset over 1.5 px moved a found
     # axis, here to 2.05 px off; it must now exceed three standard errors of the difference of
-    # the two estimates. 0.5 px: a sixth of the flow's systematic, 15 times the wall's error.
+    # the two estimates. 0.5 px: under a third of the flow's systematic (1.75 px), 15 times the
+    # wall's stated error.
     case = F.Case(
         **{**SMALL, "wall": "bright", "grain_diameter_mm": 7.0, "n_frames": 20, "seed": 1}
     )
