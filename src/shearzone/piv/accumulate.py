@@ -83,17 +83,23 @@ class FrameSpectra:
         return ring_spectra(frame, self.grid, work=work)
 
 
-@numba.njit(parallel=True, cache=True, fastmath=True, nogil=True)
+@numba.njit(cache=True, fastmath=True, nogil=True)
 def _mac_multi(
     cross, cross_odd, power, store, slot_a, target, slot_b, row_start, spec_offset, ring_offset, n_k
 ):  # pragma: no cover - numba
     """For every pair j: cross[target[j]] += sum_rows conj(store[slot_a[j]]) store[slot_b];
     the same over the odd rows of each ring into cross_odd (when it has rows); and power +=
-    sum_rows |store[slot_b]|^2 (one pass over the current frame's spectrum)."""
+    sum_rows |store[slot_b]|^2 (one pass over the current frame's spectrum).
+
+    Serial: it always runs under :func:`single_threaded`, and compiled with ``parallel=True``
+    its cached machine code gave other results than a fresh compile (up to 1.8e-5 relative
+    in omega, 2026-12-24), so a rerun after the first one changed the last digits; as fast
+    (medians 2.1-3.0 ms a 1000 px frame of 7 pairs, against 2.0-2.4 with parallel=True, six
+    alternated processes each)."""
     n_rings = len(n_k)
     n_p = len(slot_a)
     halves = cross_odd.shape[0] > 0
-    for i in numba.prange(n_rings):
+    for i in range(n_rings):
         nk = n_k[i]
         o = ring_offset[i]
         for row in range(row_start[i], row_start[i + 1]):
