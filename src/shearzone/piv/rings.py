@@ -34,7 +34,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.stats
+import scipy.special
 
 from ._params import PivParams
 from .accumulate import RingAccumulator
@@ -60,9 +60,12 @@ def _dof_factor(n_used: int, n_nominal: int) -> float:
     """Ratio of Student's t one-sigma factors for n_used blocks against the nominal number."""
     if n_used >= n_nominal:
         return 1.0
-    q = scipy.stats.norm.cdf(1.0)
+    # scipy.special's ufuncs are what scipy.stats's norm.cdf and t.ppf call (the same bits),
+    # without importing scipy.stats (0.6 s of every run's start-up)
+    q = scipy.special.ndtr(1.0)
     return float(
-        scipy.stats.t.ppf(q, max(n_used - 1, 1)) / scipy.stats.t.ppf(q, max(n_nominal - 1, 1))
+        scipy.special.stdtrit(max(n_used - 1, 1), q)
+        / scipy.special.stdtrit(max(n_nominal - 1, 1), q)
     )
 
 
