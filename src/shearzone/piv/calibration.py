@@ -256,6 +256,11 @@ def find_wall(
             )
         return fit
 
+    def grain_px(wall: Wall) -> float:
+        if grain_to_radius is not None:
+            return float(grain_to_radius * wall.radius_px)
+        return _spectrum_grain_px(img, wall)
+
     tried: list[str] = []
     step: Wall | None = None
     rays: Wall | None = None
@@ -267,11 +272,7 @@ def find_wall(
     try:
         # the grain size at the seed: how far a gap of whole grains can move the texture
         # circle's centre
-        g_seed = (
-            float(grain_to_radius * r_t)
-            if grain_to_radius is not None
-            else _spectrum_grain_px(img, Wall((cx_t, cy_t), r_t, rms_t, 0))
-        )
+        g_seed = grain_px(Wall((cx_t, cy_t), r_t, rms_t, 0))
         fit = _ray_edge(img, tex, (cx_t, cy_t, r_t, rms_t), n_rays, grain_px=g_seed)
         # crossings on one sharp edge scatter by its blur, well under a pixel (0.15-0.25 px
         # measured on both renderers and the photographs); rays scattering by more do not see
@@ -284,11 +285,6 @@ def find_wall(
         rays = dataclasses.replace(where_texture_ends(fit, "rays"), bias_px=RAY_EDGE_BIAS_PX)
     except CalibrationError as exc:
         tried.append("rays: " + str(exc).split(";")[0])
-
-    def grain_px(wall: Wall) -> float:
-        if grain_to_radius is not None:
-            return float(grain_to_radius * wall.radius_px)
-        return _spectrum_grain_px(img, wall)
 
     def choose() -> Wall:
         gap_hidden = step is not None and _gap_looks_like_wall(img, step)
