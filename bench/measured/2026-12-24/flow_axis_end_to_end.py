@@ -9,16 +9,13 @@ only ones where the flow's threshold for moving a found axis changes. Rows carry
 ``center_source`` and the stated axis error. The code is whatever PYTHONPATH gives.
 """
 
-import dataclasses
-import json
-import pickle
 import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent / "2026-12-23"))
 sys.path.insert(0, str(HERE.parents[1]))  # bench/
-from survey_independent import F, auto_frame_px, hard_case, read  # noqa: E402
+from dark_wall_end_to_end import film, film_case, write_row  # noqa: E402
 
 import shearzone  # noqa: E402
 
@@ -27,20 +24,12 @@ def main() -> None:
     out_path, films = Path(sys.argv[1]), Path(sys.argv[2])
     with out_path.open("a") as out:
         for s in map(int, sys.argv[3:]):
-            c, _auto, _drawn = hard_case(s)
+            c = film_case(s)
             grain_px = c.grain_diameter_mm / c.mm_per_px
             if grain_px <= 5.0:
                 continue
-            c = dataclasses.replace(
-                c, n_frames=min(c.n_frames, 60), size_px=auto_frame_px(c.mm_per_px, 1.15)
-            )
             folder = films / f"e{s}"
-            tf = folder / "truth.pkl"
-            if tf.exists():
-                truth = pickle.loads(tf.read_bytes())
-            else:
-                truth = F.render_case(c, folder)
-                tf.write_bytes(pickle.dumps(truth))
+            truth = film(c, folder)
             row = dict(
                 seed=s,
                 code=shearzone.__file__,
@@ -49,12 +38,7 @@ def main() -> None:
                 frames=c.n_frames,
                 amplitude=c.amplitude,
             )
-            try:
-                row.update(read(folder, truth, auto=True))
-            except Exception as e:  # refusals are outcomes
-                row["error"] = f"{type(e).__name__}: {str(e)[:200]}"
-            out.write(json.dumps(row, default=float) + "\n")
-            out.flush()
+            write_row(out, row, folder, truth)
 
 
 if __name__ == "__main__":

@@ -3,20 +3,12 @@
 python flow_axis_judge.py BRANCH.jsonl[,MORE] MAIN.jsonl[,MORE]
 """
 
-import json
 import statistics
 import sys
+from pathlib import Path
 
-
-def load(files: str) -> dict[int, dict]:
-    rows: dict[int, dict] = {}
-    for f in files.split(","):
-        with open(f) as fh:
-            for line in fh:
-                r = json.loads(line)
-                rows[r["seed"]] = r
-    return rows
-
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "2026-12-23"))
+from dark_wall_judge import load
 
 KEYS = ("rms", "omega0_z", "centre_err_px", "scale_err_pct", "z_rms", "beyond3")
 
