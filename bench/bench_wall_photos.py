@@ -9,8 +9,8 @@ Per case: the wall radius found minus the true (px), the axis error (px), the se
 the texture separation (standard deviations) and the old contrast ratio, or the refusal. Rows
 of 2026-12-18 are in ``measured/2026-12-18/wall_photos_*.json``.
 
-Run: ``.venv/bin/python bench/bench_wall_photos.py [--quick] [--blur]`` (or ``bench/run.py
-wall_photos``); rows in ``bench/results/wall_photos.json``.
+Run: ``.venv/bin/python bench/bench_wall_photos.py [--quick] [--blur] [--photos a,b]`` (or
+``bench/run.py wall_photos``); rows in ``bench/results/wall_photos.json``.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ import math
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -31,6 +32,10 @@ import photo_footage as P
 from shearzone.errors import CalibrationError
 from shearzone.piv import FrameSequence, calibrate
 from shearzone.piv.wall_texture import _central, texture_map, texture_separation
+
+#: The photographs developed on (``tests/data``); ``colloids`` is held out (``--photos colloids``,
+#: ``measured/2026-12-24/heldout_photo_criteria.md``).
+PHOTOS = ("gravel", "grass", "brick")
 
 
 def contrast_ratio(stack: np.ndarray) -> float:
@@ -71,6 +76,8 @@ def measure(photo: str, n: int, zoom: float, wall: str, psf: float = 0.0, noise:
         row.update(
             R_err=cal.wall_radius_px - row["R_true"],
             axis_err=math.hypot(cal.center_px[0] - cx, cal.center_px[1] - cy),
+            ex=cal.center_px[0] - cx,
+            ey=cal.center_px[1] - cy,
             rms=cal.wall_fit_rms_px,
             npts=cal.n_edge_points,
             bias_px=cal.wall_edge_bias_px,
@@ -82,12 +89,14 @@ def measure(photo: str, n: int, zoom: float, wall: str, psf: float = 0.0, noise:
     return row
 
 
-def cases(*, quick: bool, blur: bool) -> list[tuple]:
+def cases(*, quick: bool, blur: bool, photos: Sequence[str] = PHOTOS) -> list[tuple]:
     """The cases: photo, frame px, zoom, wall, lens blur (px), read noise."""
     if blur:
         return [
             (p, 500, 1.0, w, psf, noise)
-            for p, w in itertools.product(["gravel", "grass"], ["similar", "bright"])
+            for p, w in itertools.product(
+                [p for p in photos if p != "brick"], ["similar", "bright"]
+            )
             for psf, noise in [(1.0, 0.02), (1.5, 0.02), (2.0, 0.03)]
         ]
     geoms = (
@@ -95,16 +104,14 @@ def cases(*, quick: bool, blur: bool) -> list[tuple]:
     )
     return [
         (p, n, z, w, 0.0, 0.01)
-        for p, w, (n, z) in itertools.product(
-            ["gravel", "grass", "brick"], ["bright", "dark", "similar"], geoms
-        )
+        for p, w, (n, z) in itertools.product(photos, ["bright", "dark", "similar"], geoms)
     ]
 
 
-def main(quick: bool = False, blur: bool = False) -> str:
+def main(quick: bool = False, blur: bool = False, photos: Sequence[str] = PHOTOS) -> str:
     """Run the cases; write ``bench/results/wall_photos.json``; return a Markdown table."""
     rows = []
-    for c in cases(quick=quick, blur=blur):
+    for c in cases(quick=quick, blur=blur, photos=photos):
         t0 = time.time()
         row = measure(*c)
         row["seconds"] = round(time.time() - t0, 1)
@@ -130,4 +137,7 @@ def main(quick: bool = False, blur: bool = False) -> str:
 
 
 if __name__ == "__main__":
-    print(main(quick="--quick" in sys.argv, blur="--blur" in sys.argv))
+    chosen = PHOTOS
+    if "--photos" in sys.argv:
+        chosen = tuple(sys.argv[sys.argv.index("--photos") + 1].split(","))
+    print(main(quick="--quick" in sys.argv, blur="--blur" in sys.argv, photos=chosen))

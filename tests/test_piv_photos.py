@@ -131,6 +131,27 @@ def test_brick_wall_is_right_or_flagged(tmp_path):
     assert abs(j["omega0_z"]) < 3, j
 
 
+def test_held_out_faint_colloids_say_so_and_are_measured_when_allowed(tmp_path):
+    # tests/data/colloids.png was held out (bench/measured/2026-12-24/heldout_photo_criteria.md):
+    # a real microscope frame of colloids whose band-passed contrast is 1.4 % of the mean, under
+    # the 3 % floor that keeps a camera's fixed pattern from reading as omega = 0. With that
+    # floor a run measured 1 ring of 90 and said nothing; it now says why, in one warning
+    case = P.PhotoCase(photo="colloids", n_frames=20, supersample=3, seed=24)
+    truth = P.render_photo_case(case, tmp_path)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        ds = run_piv(tmp_path, progress=False)
+    assert float(ds.valid.mean()) < 0.1
+    assert any("--min-contrast" in str(w.message) for w in said), [str(w.message) for w in said]
+    # the lower floor the warning offers (the user's call): every ring measured, and honestly
+    # (measured on the held-out cases: 100 % valid, none beyond 3 sigma, RMS z 0.25-0.57)
+    ds = _measure(tmp_path, min_contrast=0.01)
+    j = _judge(ds, truth)
+    assert j["valid"] >= 0.95, j
+    assert j["beyond3"] <= 0.05, j
+    assert abs(j["omega0_z"]) < 3, j
+
+
 @pytest.mark.slow
 def test_gravel_smooth_bottom_near_the_axis(tmp_path):
     # issue 9: on a smooth bottom (omega0 = 0.03 Omega) the gravel's rings at 5-7 mm read 2 %

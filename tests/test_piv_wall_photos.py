@@ -112,6 +112,19 @@ def test_beyond_the_boundary_is_refused(tmp_path, photo, wall, zoom, psf):
         _calibrate(tmp_path, case)
 
 
+@pytest.mark.parametrize("wall", ["bright", "dark", "similar"])
+def test_held_out_faint_colloids_are_refused_saying_why(tmp_path, wall):
+    # tests/data/colloids.png, held out (bench/measured/2026-12-24/heldout_photo_criteria.md):
+    # particles at 2-3 % contrast, less textured than the sensor noise on the dark table or
+    # wall beyond them, so the texture map's textured side is outside the cell. All 12 cases
+    # (500 and 1000 px, zoom 0.6 and 1, three walls) were refused, none misplaced; the message
+    # used to say the two levels were 4-13 standard deviations apart "needed 3.3", as if the
+    # gate had failed on separation
+    with pytest.raises(CalibrationError, match="center-px") as exc:
+        _calibrate(tmp_path, _case(photo="colloids", wall=wall, zoom=1.0))
+    assert "at the frame centre" in str(exc.value)
+
+
 def test_grains_without_a_wall_are_refused(tmp_path):
     # the photograph fills the frame: the texture map's split scores what a unimodal one does
     # (2.2-2.85 measured), under the 3.3 the gate asks for

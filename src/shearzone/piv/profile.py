@@ -158,7 +158,7 @@ def measure_profile(
         acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar, spectra=threaded)
     dt = frame_step / fps
     rings = measure_rings(acc, dt_s=dt, params=p)
-    _report(rings)
+    _report(rings, inside=acc.grid.inside, min_contrast=p.min_contrast)
     err_kw = dict(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
@@ -314,8 +314,15 @@ def _with_sampling(errors: RingErrors, frozen: np.ndarray | None) -> RingErrors:
     return _plus_texture(errors, excess)
 
 
-def _report(rings: RingProfile) -> None:
-    """Refuse a run where no ring is valid, saying why; warn when lags disagree in many rings."""
+#: Share of the rings inside the frame that may lie under the contrast floor before a run says
+#: so: a frame of grains has none there; faint real texture (a microscope frame of colloids at
+#: 2-3 % contrast, 2026-12-24) has nearly all, and the run returned NaN rings in silence.
+MAX_LOW_CONTRAST_SHARE = 0.25
+
+
+def _report(rings: RingProfile, *, inside: np.ndarray, min_contrast: float) -> None:
+    """Refuse a run where no ring is valid, saying why; warn when lags disagree in many rings,
+    and when many rings inside the frame have a texture fainter than the contrast floor."""
     n_tex = int(rings.texture.measurable.sum())
     n_valid = int((rings.valid == 1).sum())
     n_dis = rings.n_disagreeing
@@ -342,5 +349,17 @@ def _report(rings: RingProfile) -> None:
         warnings.warn(
             f"{n_dis} of {n_tex} textured rings are not valid because their lags do not agree "
             "(motion beyond the search range between frames, or decorrelation)",
+            stacklevel=3,
+        )
+    tex = rings.texture
+    low = inside & (tex.contrast < min_contrast * tex.floor_gain)
+    n_in, n_low = int(inside.sum()), int(low.sum())
+    if n_low >= max(3, MAX_LOW_CONTRAST_SHARE * n_in):
+        warnings.warn(
+            f"{n_low} of {n_in} rings inside the frame are not measured (NaN): their "
+            f"texture's contrast (median {float(np.median(tex.contrast[low])):.3g} of the mean "
+            f"intensity) is under the floor --min-contrast {min_contrast:g}, below which the "
+            "camera's fixed pixel pattern could read as omega = 0; if the grains' texture is "
+            "really this faint, a lower --min-contrast measures it",
             stacklevel=3,
         )

@@ -207,11 +207,22 @@ def texture_disk(tex: np.ndarray) -> tuple[float, float, float]:
     k = max(3, min(h, w) // 100) | 1
     sm = cv2.GaussianBlur(tex, (0, 0), k)
     thr = 0.5 * (lvl_in + lvl_out)
-    if not (sep >= TEXTURE_SEPARATION_MIN and float(np.median(sm[central])) > thr):
+    if not sep >= TEXTURE_SEPARATION_MIN:
         raise CalibrationError(
             f"no textured grain surface stands out from the wall in the frame (texture map "
             f"levels {lvl_in:.3g} and {lvl_out:.3g}, {sep:.1f} standard deviations apart, "
             f"needed {TEXTURE_SEPARATION_MIN:g}); {HINT}"
+        )
+    centre_level = float(np.median(sm[central]))
+    if not centre_level > thr:
+        # two levels, but the frame's centre is on the smooth side: what is textured lies
+        # around it (sensor noise on a dark table is "texture" to a map of relative contrast)
+        raise CalibrationError(
+            f"no textured grain surface at the frame centre: the texture map splits into "
+            f"levels {lvl_in:.3g} and {lvl_out:.3g}, but the centre reads {centre_level:.3g}, "
+            f"the smoother of the two, so the grains are less textured than what surrounds "
+            f"them (a noisy dark background beyond the wall?) or the cell is not in the middle "
+            f"of the frame; {HINT}"
         )
     mask = (sm > thr).astype(np.uint8)
     mask = cv2.morphologyEx(mask, cv2.MORPH_CLOSE, np.ones((k, k), np.uint8))
