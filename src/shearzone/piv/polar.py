@@ -228,6 +228,7 @@ def polar_grid(
     row_spacing_px: float | None = None,
     interpolation: str = "linear",
     prefilter_sigma_px: float = 0.0,
+    min_rows: int = 1,
 ) -> RingGrid:
     """Build the shared remap table of a set of rings.
 
@@ -253,6 +254,9 @@ def polar_grid(
         Gaussian prefilter of each frame before sampling (px; 0: none). Grains a few pixels
         across have texture up to the Nyquist limit, where bilinear sampling locks the shift
         to the pixel grid; a sigma of about 1 px removes it (see PivParams).
+    min_rows : int
+        Fewest polar rows a ring holds; a ring narrower than that many row spacings gets its
+        rows closer together.
 
     Returns
     -------
@@ -263,9 +267,9 @@ def polar_grid(
     n_rings = len(edges) - 1
     r0 = edges[:-1] / mm_per_px
     r1 = edges[1:] / mm_per_px
-    n_rows = np.maximum(1, np.round((r1 - r0) / (row_spacing_px or sample_spacing_px))).astype(
-        np.int64
-    )
+    n_rows = np.maximum(
+        max(1, int(min_rows)), np.round((r1 - r0) / (row_spacing_px or sample_spacing_px))
+    ).astype(np.int64)
     # 5-smooth lengths: pocketfft's real transform has radix 2, 3, 4 and 5 passes only (with
     # 7 and 11 in the length it was 20 % slower per frame for 1.5 % fewer samples)
     n_theta = np.array(

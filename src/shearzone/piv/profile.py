@@ -48,6 +48,19 @@ from .uncertainty import RingErrors, ring_errors
 
 __all__ = ["measure_profile"]
 
+#: Fewest polar rows per ring: the even and the odd rows are what measures the error a ring's
+#: pixels make where the texture hardly moves over the film (halves.py), and a ring of one row
+#: has no such measurement. Rings of 1 mm are narrower than 2.25 row spacings (1.5 px) beyond
+#: 0.44 mm/px; there the sampling scatter went unmeasured (survey seed 10411, 0.5 mm/px: the
+#: slow core's rings 10-45 % off at z down to -7, omega0 z -6.4; 2026-12-24).
+MIN_ROWS_PER_RING = 2
+
+
+#: Share of the rings inside the frame that may lie under the contrast floor before a run says
+#: so: a frame of grains has none there; faint real texture (a microscope frame of colloids at
+#: 2-3 % contrast, 2026-12-24) has nearly all, and the run returned NaN rings in silence.
+MAX_LOW_CONTRAST_SHARE = 0.25
+
 
 def measure_profile(
     frames: Sequence[np.ndarray] | Any,
@@ -142,6 +155,7 @@ def measure_profile(
         interpolation=p.interpolation,
         prefilter_sigma_px=sigma,
         min_wavelength_px=p.min_wavelength_px,
+        min_rows=MIN_ROWS_PER_RING,
     )
     threaded = hasattr(frames, "iter_frames")
     if threaded:
@@ -312,12 +326,6 @@ def _with_sampling(errors: RingErrors, frozen: np.ndarray | None) -> RingErrors:
         return errors
     excess = np.sqrt(np.maximum(frozen**2 - np.nan_to_num(errors.texture) ** 2, 0.0))
     return _plus_texture(errors, excess)
-
-
-#: Share of the rings inside the frame that may lie under the contrast floor before a run says
-#: so: a frame of grains has none there; faint real texture (a microscope frame of colloids at
-#: 2-3 % contrast, 2026-12-24) has nearly all, and the run returned NaN rings in silence.
-MAX_LOW_CONTRAST_SHARE = 0.25
 
 
 def _report(rings: RingProfile, *, inside: np.ndarray, min_contrast: float) -> None:
