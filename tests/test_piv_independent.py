@@ -332,3 +332,71 @@ def test_frozen_texture_sampling_is_in_omega0_err(tmp_path):
         z[on] = (float(ds.omega0_norm) - truth.omega0_norm) * om / float(ds.omega0_err)
     assert abs(z[False]) > 3, z  # the film exercises the failure
     assert abs(z[True]) <= 3, z
+
+
+@pytest.mark.slow
+def test_coarse_rings_measure_their_sampling_scatter(tmp_path, monkeypatch):
+    """0.5 mm/px: a ring of 1 mm is 2 px wide, under 2.25 row spacings, and used to get one
+    polar row, so the even/odd-row estimate of its frozen sampling error had nothing to compare.
+    On survey seed 10411 (a smooth bottom, 2.5 px grains under a low lamp, 185 frames) the slow
+    core then read 10-45 % low at z down to -7 and omega0 20 % low at z -6.4, with 4.4 % of the
+    rings beyond 3 sigma; with two rows a ring the errors carry it (z -1.96, none beyond 3
+    sigma; criteria and the deciding runs: bench/measured/2026-12-24/two_rows_criteria.md)."""
+    import shearzone.piv.profile as profile
+
+    # survey seed 10411's draw, field for field (survey_independent.hard_case)
+    case = F.Case(
+        size_px=(502, 464),
+        mm_per_px=0.49937375028350334,
+        center_offset_px=(-4.296286093773061, -8.01781511623943),
+        n_frames=185,
+        fps=25.0,
+        omega_drive=0.10256602901970424,
+        amplitude=0.059535548675610325,
+        R_s_mm=50.9042728716223,
+        delta_mm=9.4258983608582,
+        sense="ccw",
+        grain_diameter_mm=1.2648894365330907,
+        polydispersity=0.24429314985483047,
+        vacancy=0.09927744337335331,
+        wall="similar",
+        lamp_azimuth_deg=303.3469507461884,
+        lamp_elevation_deg=28.908430131823206,
+        specular=0.8612991611946307,
+        exposure_frac=0.6697762575460092,
+        psf_sigma_px=0.6723674585700842,
+        lamp_gradient=0.12,
+        vignetting=0.25,
+        prnu=0.01,
+        drift=0.022578937501641284,
+        read_noise_e=20.561505870356633,
+        fmt="png",
+        seed=10411,
+    )
+    truth = F.render_case(case, tmp_path / "coarse")
+    out = {}
+    for rows in (1, 2):
+        monkeypatch.setattr(profile, "MIN_ROWS_PER_RING", rows)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = run_piv(
+                tmp_path / "coarse",
+                center_px=truth.center_px,
+                mm_per_px=truth.mm_per_px,
+                progress=False,
+            )
+        _, sel, valid, err = _errors(ds, truth)
+        z = err * abs(ds.attrs["omega_drive"]) / ds.omega_err.values
+        ok = sel & valid
+        z0 = (float(ds.omega0_norm) - truth.omega0_norm) * abs(ds.attrs["omega_drive"])
+        out[rows] = dict(
+            beyond3=float(np.mean(np.abs(z[ok]) > 3)),
+            z_rms=float(np.sqrt(np.mean(z[ok] ** 2))),
+            omega0_z=z0 / float(ds.omega0_err),
+            scatter_rings=int(ds.attrs["sampling_scatter_rings"]),
+        )
+    # the film exercises the failure with one row a ring
+    assert out[1]["scatter_rings"] == 0 and abs(out[1]["omega0_z"]) > 3, out
+    assert out[2]["scatter_rings"] > 0, out
+    assert out[2]["beyond3"] <= 0.05 and out[2]["z_rms"] <= 1.3, out
+    assert abs(out[2]["omega0_z"]) <= 3, out
