@@ -90,6 +90,27 @@ def test_grid_geometry() -> None:
     assert not g2.inside[-1]
 
 
+def test_every_ring_of_the_measurement_has_two_rows() -> None:
+    # 1 mm rings at 0.5 mm/px are 2 px wide, under 2.25 row spacings of 1.5 px: one row each
+    # unless two are asked for, as the measurement does (profile.MIN_ROWS_PER_RING), so that the
+    # even and odd rows can measure the sampling scatter (halves.py)
+    from shearzone.piv.profile import MIN_ROWS_PER_RING
+
+    edges = np.arange(0, 11.0, 1.0)
+    one = polar_grid((50.0, 40.0), 0.5, edges, (81, 101), row_spacing_px=1.5)
+    two = polar_grid((50.0, 40.0), 0.5, edges, (81, 101), row_spacing_px=1.5, min_rows=2)
+    assert MIN_ROWS_PER_RING == 2
+    assert np.all(one.n_rows == 1) and np.all(two.n_rows == 2)
+    # the two rows split the ring evenly: at a quarter and three quarters of its width
+    for i in range(two.n_rings):
+        rr = two.row_radius_px[two.ring_rows(i)] * 0.5  # mm
+        np.testing.assert_allclose(rr, edges[i] + np.array([0.25, 0.75]), atol=1e-9)
+    # rings wide enough for two rows or more are not touched
+    wide = polar_grid((50.0, 40.0), 0.25, edges, (161, 201), row_spacing_px=1.5, min_rows=2)
+    base = polar_grid((50.0, 40.0), 0.25, edges, (161, 201), row_spacing_px=1.5)
+    np.testing.assert_array_equal(wide.n_rows, base.n_rows)
+
+
 def _relative_errors(render, grid, alpha, interpolation, min_wavelength_px, rings):
     a_img, b_img = render(0.0), render(alpha)
 
