@@ -400,3 +400,42 @@ def test_coarse_rings_measure_their_sampling_scatter(tmp_path, monkeypatch):
     assert out[2]["scatter_rings"] > 0, out
     assert out[2]["beyond3"] <= 0.05 and out[2]["z_rms"] <= 1.3, out
     assert abs(out[2]["omega0_z"]) <= 3, out
+
+
+def test_a_moved_axis_keeps_a_finite_error(tmp_path):
+    """Default survey seed 10826 (2026-12-24): the flow moved the given axis, and its second
+    pass about the moved axis took in a ring next to one that was not valid, whose radial
+    gradient of the shift was NaN. A comparison with NaN is False, so the ring passed the
+    check's filter, and its NaN made the offset's error NaN. Then calibration_axis_err_px was
+    NaN, and so was omega_err on every valid ring, silently."""
+    case = F.Case(
+        size_px=(680, 586),
+        mm_per_px=0.36598566589054854,
+        center_offset_px=(-15.831388694150924, -18.271434066972407),
+        n_frames=22,
+        omega_drive=0.12754915980110576,
+        R_s_mm=45.232169082108236,
+        delta_mm=9.39370058069867,
+        sense="ccw",
+        grain_diameter_mm=2.846069081412674,
+        lamp_azimuth_deg=143.63300519386866,
+        lamp_elevation_deg=35.290384366052365,
+        specular=0.4077568000841274,
+        exposure_frac=0.6730869603651493,
+        psf_sigma_px=0.5695207237484594,
+        read_noise_e=5.410748157149726,
+        seed=10826,
+    )
+    truth = F.render_case(case, tmp_path)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the flow's move of the given axis is reported
+        ds = run_piv(tmp_path, center_px=truth.center_px, mm_per_px=truth.mm_per_px, progress=False)
+    assert ds.attrs["center_source"] == "given+flow"
+    assert np.isfinite(ds.attrs["center_check_err_px"])
+    assert np.isfinite(ds.attrs["calibration_axis_err_px"])
+    _, sel, valid, err = _errors(ds, truth)
+    ok = sel & valid
+    assert ok.sum() >= 80
+    assert np.all(np.isfinite(ds.omega_err.values[valid]))
+    z = err * abs(ds.attrs["omega_drive"]) / ds.omega_err.values
+    assert np.mean(np.abs(z[ok]) > 3) <= 0.05

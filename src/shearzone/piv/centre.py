@@ -108,6 +108,10 @@ def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, rin
         if not (res.valid[i] and grid.inside[i] and np.isfinite(phi[i])):
             continue
         gain = phi[i] / r_px[i] + dphi[i]
+        # dphi is NaN next to a ring that is not valid: a comparison with NaN is False, so it
+        # must be tested as such, or one NaN estimate makes the whole offset and its error NaN
+        if not np.isfinite(dphi[i]) or not np.isfinite(gain):
+            continue
         if abs(phi[i] * r_px[i]) < 0.5 or abs(dphi[i]) > 0.3 * abs(phi[i] / r_px[i]):
             continue
         nt = int(grid.n_theta[i])
@@ -207,7 +211,7 @@ def check_center(
             n_check=n_check,
             ring_mm=ring_width_mm,
         )
-        if out is None:
+        if out is None or not np.isfinite(out[1]):
             break
         (ex, ey), err, nr = out
         if first is None:
