@@ -18,6 +18,7 @@ cross-correlation function is determined in terms of r for temporally separated 
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -279,6 +280,7 @@ def measure_profile(
             "zero shift; a longer film or a lens slightly out of focus measures it",
             stacklevel=2,
         )
+    rings, omega, om0 = _finite_or_not_valid(rings, omega, errors, om0)
     return piv_dataset(
         edges,
         omega,
@@ -296,6 +298,32 @@ def measure_profile(
         params=p,
         attrs=attrs,
     )
+
+
+def _finite_or_not_valid(rings: RingProfile, omega: np.ndarray, errors: RingErrors, om0):
+    """A valid ring, and omega0, must come with a finite, positive error; those without one
+    are made not valid (NaN), with a warning. A ring without one is a fault upstream: before
+    2026-12-24 a NaN axis error from the flow's check made every ring's omega_err NaN, and the
+    run said nothing."""
+    ok_err = np.isfinite(errors.total) & (errors.total > 0) & np.isfinite(omega)
+    bad = (rings.valid == 1) & ~ok_err
+    if bad.any():
+        warnings.warn(
+            f"{int(bad.sum())} ring(s) had no finite error and are marked not valid (NaN); "
+            "this is a fault of the measurement, please report it with the footage",
+            stacklevel=3,
+        )
+        rings = dataclasses.replace(rings, valid=np.where(bad, 0, rings.valid).astype(np.int8))
+        omega = np.where(bad, np.nan, omega)
+    e0 = om0.omega0_err
+    if np.isfinite(om0.omega0) and not (np.isfinite(e0) and e0 > 0):
+        warnings.warn(
+            "omega0 had no finite error and is not reported (NaN); this is a fault of the "
+            "measurement, please report it with the footage",
+            stacklevel=3,
+        )
+        om0 = dataclasses.replace(om0, omega0=float("nan"))
+    return rings, omega, om0
 
 
 def _plus_texture(errors: RingErrors, quant: np.ndarray | None) -> RingErrors:
