@@ -34,7 +34,7 @@ from .accumulate import FrameSpectra, accumulate_rings, single_threaded
 from .dataset import piv_dataset
 from .grain_average import grain_average
 from .halves import sampling_scatter
-from .omega0 import measure_omega0
+from .omega0 import Omega0, measure_omega0
 from .polar import polar_grid, ring_edges
 from .quantised import (
     LOCK_SHIFT_PX,
@@ -300,7 +300,9 @@ def measure_profile(
     )
 
 
-def _finite_or_not_valid(rings: RingProfile, omega: np.ndarray, errors: RingErrors, om0):
+def _finite_or_not_valid(
+    rings: RingProfile, omega: np.ndarray, errors: RingErrors, om0: Omega0
+) -> tuple[RingProfile, np.ndarray, Omega0]:
     """A valid ring, and omega0, must come with a finite, positive error; those without one
     are made not valid (NaN), with a warning. A ring without one is a fault upstream: before
     2026-12-24 a NaN axis error from the flow's check made every ring's omega_err NaN, and the
