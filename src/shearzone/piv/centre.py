@@ -110,7 +110,7 @@ def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, rin
         gain = phi[i] / r_px[i] + dphi[i]
         # dphi is NaN next to a ring that is not valid: a comparison with NaN is False, so it
         # must be tested as such, or one NaN estimate makes the whole offset and its error NaN
-        if not np.isfinite(dphi[i]) or not np.isfinite(gain):
+        if not np.isfinite(dphi[i]):
             continue
         if abs(phi[i] * r_px[i]) < 0.5 or abs(dphi[i]) > 0.3 * abs(phi[i] / r_px[i]):
             continue

@@ -390,7 +390,7 @@ def _report(rings: RingProfile, *, inside: np.ndarray, min_contrast: float) -> N
             stacklevel=3,
         )
     tex = rings.texture
-    low = inside & (tex.contrast < min_contrast * tex.floor_gain)
+    low = inside & tex.low_contrast
     n_in, n_low = int(inside.sum()), int(low.sum())
     if n_low >= max(3, MAX_LOW_CONTRAST_SHARE * n_in):
         warnings.warn(

@@ -43,6 +43,9 @@ class RingTexture:
         RMS transfer of the prefilter over the band (1): the contrast floor is lowered by it.
     measurable : ndarray of bool
         The ring holds enough texture to be measured.
+    low_contrast : ndarray of bool
+        The ring's contrast is under the floor (``min_contrast`` times `floor_gain`): one of the
+        reasons a ring is not measurable, the one a run warns about.
     """
 
     weights: list[np.ndarray]
@@ -50,6 +53,7 @@ class RingTexture:
     contrast: np.ndarray
     floor_gain: np.ndarray
     measurable: np.ndarray
+    low_contrast: np.ndarray
 
 
 def ring_texture(acc: RingAccumulator, p: PivParams) -> RingTexture:
@@ -76,12 +80,13 @@ def ring_texture(acc: RingAccumulator, p: PivParams) -> RingTexture:
             k_px = np.arange(o1 - o0)[w > 0] / max(rc[i] / g.mm_per_px, 1e-9)
             floor_gain[i] = math.sqrt(float(np.mean(np.exp(-((sig * k_px) ** 2)))))
     tex_ref = float(np.median(texture[g.inside])) if g.inside.any() else 0.0
+    low_contrast = contrast < p.min_contrast * floor_gain  # the camera's pattern, not grains
     measurable = np.zeros(n, dtype=bool)
     for i in range(n):
         measurable[i] = bool(
             g.inside[i]
             and weights[i].sum() >= p.min_band_modes  # enough angular modes: unambiguous peak
             and texture[i] >= (p.min_texture_fraction**2) * tex_ref  # not flat or saturated
-            and contrast[i] >= p.min_contrast * floor_gain[i]  # grains, not the camera
+            and not low_contrast[i]  # grains, not the camera
         )
-    return RingTexture(weights, texture, contrast, floor_gain, measurable)
+    return RingTexture(weights, texture, contrast, floor_gain, measurable, low_contrast)
