@@ -19,8 +19,10 @@ variance is ``(D^2 - var_blocks(D) / n_blocks) / q`` (q = 4 for independent halv
 weight). One ring's estimate is a single draw; it is averaged over neighbouring rings and kept
 only where it stands clear of its own noise.
 
-The central disk (omega0) is one peak over its rings, weighed by their texture energy, so its
-sampling error is the weighted mean of independent ring errors (:meth:`SamplingScatter.disk`).
+The central disk (omega0) is one peak over its rings, weighed by their texture energy. Its
+sampling error is the weighted mean of its rings' errors, taken as one error they share, not
+as independent ones (:meth:`SamplingScatter.disk`): the grains' frozen texture makes the
+disk's rings err together (on 5 px grains the rings at 2.5-5.5 mm all read 3-6 % high).
 There the rings' estimates are pooled in the pixels' units, not in omega's: a ring's shift
 error from the pixels' phases falls as one over the square root of the pixels it samples
 (``N``), so ``var(omega) N r^2`` is the same for every ring and its mean over the disk's rings is
@@ -39,7 +41,6 @@ import numpy as np
 
 from .accumulate import RingAccumulator
 from .correlation import refine_peaks_grid
-from .uncertainty import disk_error
 
 __all__ = ["SamplingScatter", "sampling_scatter"]
 
@@ -76,7 +77,8 @@ class SamplingScatter:
 
         The draws of the disk's rings (``kappa > 0``) and of :data:`POOL_RINGS` rings beyond it
         are pooled as ``variance * pixels_r2`` (module notes) and mapped back to each ring; the
-        disk's error is their weighted mean's. 0 where the pool is not clear of its noise.
+        disk's error is their weighted mean, as one error its rings share. 0 where the pool is
+        not clear of its noise.
         """
         kappa = np.asarray(kappa, dtype=float)
         inner = np.flatnonzero(kappa > 0)
@@ -91,7 +93,14 @@ class SamplingScatter:
         k_sd = float(np.sqrt(np.sum((self.variance_sd[pool] * self.pixels_r2[pool]) ** 2)))
         if not k_mean > MIN_SIGNIFICANCE * k_sd / pool.size:
             return 0.0
-        return disk_error(np.sqrt(k_mean / self.pixels_r2), kappa)
+        # one error shared by the disk's rings: the grains' frozen texture (the lamp's shading
+        # is the same on every grain) makes them err together, so the peak's weighted mean of
+        # their errors is not averaged down (measured: on 5 px grains the rings at 2.5-5.5 mm
+        # all read 3-6 % high, where combining them as independent stated 1.6 % for the disk;
+        # bench/measured/2026-12-24/disk_frozen_criteria.md)
+        e = np.sqrt(k_mean / self.pixels_r2)
+        k = np.where(np.isfinite(e), kappa, 0.0)
+        return float(np.sum(k * np.where(np.isfinite(e), e, 0.0)) / k.sum()) if k.sum() > 0 else 0.0
 
 
 def _ring_halves(acc: RingAccumulator, i: int, li: int, weights: np.ndarray, phi0: float):
