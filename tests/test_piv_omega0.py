@@ -68,14 +68,15 @@ def test_omega0_error_with_the_correction_is_the_error_it_makes():
 
 
 def test_disk_sampling_error_pools_rings_in_pixel_units():
-    # exact draws: var(omega) N r^2 the same K on every ring -> the weighted mean's error
+    # exact draws: var(omega) N r^2 the same K on every ring -> each ring's error, and the
+    # disk's is their weighted mean (one error the rings share)
     pixels_r2 = PIXELS_R2
     k_true = 3e-3
     var = k_true / pixels_r2
     ss = SamplingScatter(np.zeros(len(R)), var, 0.01 * var, pixels_r2)
     w = KAPPA / KAPPA.sum()
     inner = KAPPA > 0
-    want = np.sqrt(k_true * np.sum(w[inner] ** 2 / pixels_r2[inner]))
+    want = float(np.sum(w[inner] * np.sqrt(k_true / pixels_r2[inner])))
     assert ss.disk(KAPPA) == pytest.approx(want, rel=1e-12)
     # not clear of its noise: 0, as a ring's
     assert SamplingScatter(np.zeros(len(R)), var, 10 * var, pixels_r2).disk(KAPPA) == 0.0
@@ -87,19 +88,26 @@ def test_disk_sampling_error_pools_rings_in_pixel_units():
 
 
 def test_disk_sampling_error_covers_the_error_it_makes():
-    """Each ring's sampling error is one Gaussian draw; its one-draw variance estimate (the
+    """The disk's rings share their sampling error (the grains' frozen texture): one Gaussian
+    draw a disk, each ring's share its own size. Each ring's one-draw variance estimate (the
     square of an independent draw of the same size, as the even-minus-odd rows give) feeds the
     pool. Over many discs the peak's error over the stated one: RMS near 1 and at most 5 %
-    beyond 3 (the rule); the pool of 9 draws makes z t-like (1.5 % beyond 3 for 9 degrees)."""
+    beyond 3 (the rule); the pool of 9 draws makes z t-like. Were the rings' errors
+    independent instead, the stated error is conservative (RMS z well under 1)."""
     rng = np.random.default_rng(3)
     pixels_r2 = PIXELS_R2
     sd = np.sqrt(2e-3 / pixels_r2)
     w = KAPPA / KAPPA.sum()
-    z = np.empty(N_DRAWS)
+    z, z_indep = np.empty(N_DRAWS), np.empty(N_DRAWS)
     for k in range(N_DRAWS):
-        err = sd * rng.standard_normal(len(R))
+        shared = sd * rng.standard_normal()
+        indep = sd * rng.standard_normal(len(R))
         draw = (sd * rng.standard_normal(len(R))) ** 2
         ss = SamplingScatter(np.zeros(len(R)), draw, 1e-3 * draw, pixels_r2)
-        z[k] = (w @ err) / ss.disk(KAPPA)
-    assert 0.9 < np.sqrt(np.mean(z**2)) < 1.35  # t with ~9 degrees: RMS sqrt(9/7) = 1.13
+        z[k] = (w @ shared) / ss.disk(KAPPA)
+        z_indep[k] = (w @ indep) / ss.disk(KAPPA)
+    # the pooled draw's square root is biased low a little (Jensen): RMS a few % over 1
+    assert 0.9 < np.sqrt(np.mean(z**2)) < 1.2
     assert np.mean(np.abs(z) > 3) < 0.05
+    # independent rings: the shared error overstates the disk's by about sqrt(N_eff)
+    assert np.sqrt(np.mean(z_indep**2)) < 0.8
