@@ -402,6 +402,71 @@ def test_coarse_rings_measure_their_sampling_scatter(tmp_path, monkeypatch):
     assert abs(out[2]["omega0_z"]) <= 3, out
 
 
+@pytest.mark.slow
+def test_the_slow_disks_rings_share_their_frozen_error(tmp_path, monkeypatch):
+    """A smooth bottom whose 5 mm disk moves 0.39 px over the film (slow-disk seed 11268, 5 px
+    grains at 0.42 mm/px, 53 frames): the disk's rings at 2.5-5.5 mm all read 3-6 % high, so
+    their sampling errors, combined as independent, stated the disk 1.6 % and omega0 read 7.3 %
+    high at z +3.48. Taken as one error the rings share, z +2.08 (decided on 60 fresh films:
+    bench/measured/2026-12-24/disk_frozen_criteria.md)."""
+    import shearzone.piv.halves as halves
+    from shearzone.piv.uncertainty import disk_error
+
+    # slow_disk.drawn_case(11268, 0.04, 0.4), field for field
+    case = F.Case(
+        size_px=(380, 380),
+        mm_per_px=0.41995221612209543,
+        center_offset_px=(-0.062489018492128956, 3.7314427418128773),
+        n_frames=53,
+        omega_drive=0.4755972013059675,
+        amplitude=0.03226841613579398,
+        R_s_mm=55.6774549143831,
+        delta_mm=6.841206365929725,
+        sense="cw",
+        grain_diameter_mm=2.120142031232433,
+        wall="dark",
+        lamp_azimuth_deg=231.22702097573546,
+        lamp_elevation_deg=46.58116911845246,
+        specular=0.4985439129229007,
+        exposure_frac=0.14444013260030708,
+        psf_sigma_px=0.9319243277534639,
+        read_noise_e=29.448891621066167,
+        fmt="png",
+        seed=11268,
+    )
+    truth = F.render_case(case, tmp_path / "slow")
+    shared = halves.SamplingScatter.disk
+
+    def independent(self, kappa):
+        # the rings' pooled errors combined as independent: the code before 2026-12-24
+        kappa = np.asarray(kappa, dtype=float)
+        pool = np.arange(
+            min(int(np.flatnonzero(kappa > 0).max()) + halves.POOL_RINGS + 1, len(self.variance))
+        )
+        pool = pool[np.isfinite(self.variance[pool])]
+        k_b = self.variance[pool] * self.pixels_r2[pool]
+        k_sd = float(np.sqrt(np.sum((self.variance_sd[pool] * self.pixels_r2[pool]) ** 2)))
+        if not float(np.mean(k_b)) > halves.MIN_SIGNIFICANCE * k_sd / pool.size:
+            return 0.0
+        return disk_error(np.sqrt(float(np.mean(k_b)) / self.pixels_r2), kappa)
+
+    z0 = {}
+    for name, disk in (("independent", independent), ("shared", shared)):
+        monkeypatch.setattr(halves.SamplingScatter, "disk", disk)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            ds = run_piv(
+                tmp_path / "slow",
+                center_px=truth.center_px,
+                mm_per_px=truth.mm_per_px,
+                progress=False,
+            )
+        d0 = (float(ds.omega0_norm) - truth.omega0_norm) * abs(ds.attrs["omega_drive"])
+        z0[name] = d0 / float(ds.omega0_err)
+    assert abs(z0["independent"]) > 3, z0  # the film shows the failure
+    assert abs(z0["shared"]) <= 3, z0
+
+
 def test_a_moved_axis_keeps_a_finite_error(tmp_path):
     """Default survey seed 10826 (2026-12-24): the flow moved the given axis, and its second
     pass about the moved axis took in a ring next to one that was not valid, whose radial
