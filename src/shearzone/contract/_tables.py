@@ -231,6 +231,14 @@ PIV = FileContract(
             "nonneg",
             False,
         ),
+        Attribute(
+            "omega0_frozen",
+            "1",
+            "1 where the central disk's texture moved under 0.1 px over the film while omega0 is "
+            "clear of 0: omega0 may then be off by more than omega0_err (a warning says so)",
+            "nonneg",
+            False,
+        ),
     ),
 )
 

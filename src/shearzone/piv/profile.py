@@ -61,6 +61,13 @@ MIN_ROWS_PER_RING = 2
 #: so: a frame of grains has none there; faint real texture (a microscope frame of colloids at
 #: 2-3 % contrast, 2026-12-24) has nearly all, and the run returned NaN rings in silence.
 MAX_LOW_CONTRAST_SHARE = 0.25
+#: omega0 is flagged where the central disk's texture moved less than this over the whole film
+#: (px, at the disk's edge) while omega0 differs from 0 by more than ``FROZEN_DISK_SIGMA`` of its
+#: errors: there even the even/odd rows cannot resolve the frozen error, a part of omega0 itself.
+#: Measured on the independent renderer's slow smooth disks (fresh films, 2026-12-24): omega0
+#: RMS z 1.34-1.65 under 0.1 px of motion (2 of 21 films beyond 3 sigma, 10-16 % off), 0.49-0.89
+#: from 0.1 px on (none of 66); a disk at rest makes no such error (still films RMS z 1.0).
+FROZEN_DISK_PX, FROZEN_DISK_SIGMA = 0.1, 2.0
 
 
 def measure_profile(
@@ -280,6 +287,16 @@ def measure_profile(
             "zero shift; a longer film or a lens slightly out of focus measures it",
             stacklevel=2,
         )
+    frozen_disk = _frozen_disk(om0, span_s=span, mm_per_px=mm_per_px, radius_mm=p.omega0_radius_mm)
+    attrs["omega0_frozen"] = int(frozen_disk is not None)
+    if frozen_disk is not None:
+        warnings.warn(
+            f"omega0 may be off by more than omega0_err: the central disk's texture moved only "
+            f"{frozen_disk:.3f} px over the whole film (under {FROZEN_DISK_PX:g} px), where the "
+            "error its grains' frozen texture makes, a part of omega0 itself (10-16 % measured), "
+            "cannot be measured; a longer film or a faster disk measures it",
+            stacklevel=2,
+        )
     rings, omega, om0 = _finite_or_not_valid(rings, omega, errors, om0)
     return piv_dataset(
         edges,
@@ -356,6 +373,16 @@ def _with_sampling(errors: RingErrors, frozen: np.ndarray | None) -> RingErrors:
         return errors
     excess = np.sqrt(np.maximum(frozen**2 - np.nan_to_num(errors.texture) ** 2, 0.0))
     return _plus_texture(errors, excess)
+
+
+def _frozen_disk(om0: Omega0, *, span_s: float, mm_per_px: float, radius_mm: float) -> float | None:
+    """How far the central disk's texture moved over the film at its edge (px), where that is
+    under ``FROZEN_DISK_PX`` and omega0 is clear of 0 (``FROZEN_DISK_SIGMA``); else None."""
+    w, e = float(om0.omega0), float(om0.omega0_err)
+    if not (np.isfinite(w) and np.isfinite(e) and abs(w) > FROZEN_DISK_SIGMA * e):
+        return None
+    moved = abs(w) * span_s * radius_mm / mm_per_px
+    return moved if moved < FROZEN_DISK_PX else None
 
 
 def _report(rings: RingProfile, *, inside: np.ndarray, min_contrast: float) -> None:
