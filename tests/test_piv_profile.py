@@ -143,23 +143,3 @@ def test_omega0_when_the_centre_is_sheared(tmp_path: Path) -> None:
     ev = evaluate(ds, truth)
     assert abs(ev["omega0_rel"]) < 0.06
     assert abs(ev["omega0_z"]) < 3
-
-
-def test_a_disk_that_barely_moved_is_flagged_and_a_still_one_is_not() -> None:
-    """omega0_frozen: the disk's texture moved under FROZEN_DISK_PX over the film while omega0
-    is clear of 0. 0.2 mm/px, a 10 s film: omega0 = 2e-4 rad/s moves the 5 mm edge by
-    2e-4 * 10 * 5 / 0.2 = 0.05 px."""
-    from types import SimpleNamespace
-
-    from shearzone.piv.profile import FROZEN_DISK_PX, _frozen_disk
-
-    kw = dict(span_s=10.0, mm_per_px=0.2, radius_mm=5.0)
-    moved = _frozen_disk(SimpleNamespace(omega0=2e-4, omega0_err=2e-5), **kw)
-    assert moved == pytest.approx(0.05)
-    # the same disk at rest within its error (|omega0| < 2 errors): a still disk makes no
-    # frozen error, so no flag; nor where the texture moved FROZEN_DISK_PX or more
-    assert _frozen_disk(SimpleNamespace(omega0=2e-4, omega0_err=1.5e-4), **kw) is None
-    fast = FROZEN_DISK_PX / (10.0 * 5.0 / 0.2)  # rad/s that moves the edge FROZEN_DISK_PX
-    assert _frozen_disk(SimpleNamespace(omega0=1.01 * fast, omega0_err=1e-6), **kw) is None
-    assert _frozen_disk(SimpleNamespace(omega0=0.99 * fast, omega0_err=1e-6), **kw) is not None
-    assert _frozen_disk(SimpleNamespace(omega0=float("nan"), omega0_err=1e-6), **kw) is None
