@@ -95,6 +95,9 @@ def test_error_estimate_matches_actual_error(rough, offcentre_cw) -> None:
     assert np.mean(np.abs(z) > 4) < 0.05
 
 
+# a still disk's omega0 a little off 0 (2-5 of its errors) is flagged: it barely moved (0.1 px)
+# yet reads as moving, so its error may be short (profile.FROZEN_DISK_PX; checked below)
+@pytest.mark.filterwarnings("ignore:omega0 may be off by more than omega0_err")
 def test_still_frames_give_zero(tmp_path: Path) -> None:
     ds, _ = _case(
         tmp_path, "still", camera=Camera(size_px=(400, 400)), profile=ErfProfile(amplitude=0.0)
@@ -105,7 +108,11 @@ def test_still_frames_give_zero(tmp_path: Path) -> None:
     err = ds.omega_err.values[ok] / abs(ds.attrs["omega_drive"])
     assert np.sqrt(np.mean((om / err) ** 2)) < 2.0  # consistent with zero (measured 0.4)
     assert np.sqrt(np.mean(om[ds.r.values[ok] >= 5] ** 2)) < 0.004  # measured 0.0014
-    assert abs(float(ds.omega0_norm)) < 5 * float(ds.omega0_err) / ds.attrs["omega_drive"]
+    z0 = float(ds.omega0_norm) / (float(ds.omega0_err) / abs(ds.attrs["omega_drive"]))
+    assert abs(z0) < 5
+    # the flag follows the rule: omega0 clear of 0 by 2 errors, from a disk that moved under
+    # 0.1 px (a still one, here)
+    assert ds.attrs["omega0_frozen"] == int(abs(z0) > 2)
 
 
 def test_rings_without_texture_are_invalid(tmp_path: Path) -> None:
