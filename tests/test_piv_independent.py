@@ -439,16 +439,8 @@ def test_the_slow_disks_rings_share_their_frozen_error(tmp_path, monkeypatch):
 
     def independent(self, kappa):
         # the rings' pooled errors combined as independent: the code before 2026-12-24
-        kappa = np.asarray(kappa, dtype=float)
-        pool = np.arange(
-            min(int(np.flatnonzero(kappa > 0).max()) + halves.POOL_RINGS + 1, len(self.variance))
-        )
-        pool = pool[np.isfinite(self.variance[pool])]
-        k_b = self.variance[pool] * self.pixels_r2[pool]
-        k_sd = float(np.sqrt(np.sum((self.variance_sd[pool] * self.pixels_r2[pool]) ** 2)))
-        if not float(np.mean(k_b)) > halves.MIN_SIGNIFICANCE * k_sd / pool.size:
-            return 0.0
-        return disk_error(np.sqrt(float(np.mean(k_b)) / self.pixels_r2), kappa)
+        e = self.disk_ring_errors(kappa)
+        return 0.0 if e is None else disk_error(e, kappa)
 
     z0 = {}
     for name, disk in (("independent", independent), ("shared", shared)):

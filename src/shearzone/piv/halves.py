@@ -41,6 +41,7 @@ import numpy as np
 
 from .accumulate import RingAccumulator
 from .correlation import refine_peaks_grid
+from .uncertainty import shared_disk_error
 
 __all__ = ["SamplingScatter", "sampling_scatter"]
 
@@ -72,35 +73,40 @@ class SamplingScatter:
     variance_sd: np.ndarray
     pixels_r2: np.ndarray
 
-    def disk(self, kappa: np.ndarray) -> float:
-        """Sampling error of the central disk's rigid peak (rad/s), whose rings weigh by `kappa`.
+    def disk_ring_errors(self, kappa: np.ndarray) -> np.ndarray | None:
+        """Each ring's sampling error (rad/s) as the central disk's pool maps it back.
 
         The draws of the disk's rings (``kappa > 0``) and of :data:`POOL_RINGS` rings beyond it
-        are pooled as ``variance * pixels_r2`` (module notes) and mapped back to each ring; the
-        disk's error is their weighted mean, as one error its rings share. 0 where the pool is
-        not clear of its noise.
+        are pooled as ``variance * pixels_r2`` (module notes) and mapped back to each ring.
+        None where there is no pool or it is not clear of its noise.
         """
         kappa = np.asarray(kappa, dtype=float)
         inner = np.flatnonzero(kappa > 0)
         if inner.size == 0 or kappa.sum() <= 0:
-            return 0.0
+            return None
         pool = np.arange(min(int(inner.max()) + POOL_RINGS + 1, len(self.variance)))
         pool = pool[np.isfinite(self.variance[pool])]
         if pool.size == 0:
-            return 0.0
+            return None
         k_b = self.variance[pool] * self.pixels_r2[pool]
         k_mean = float(np.mean(k_b))
         k_sd = float(np.sqrt(np.sum((self.variance_sd[pool] * self.pixels_r2[pool]) ** 2)))
         if not k_mean > MIN_SIGNIFICANCE * k_sd / pool.size:
-            return 0.0
+            return None
+        return np.sqrt(k_mean / self.pixels_r2)
+
+    def disk(self, kappa: np.ndarray) -> float:
+        """Sampling error of the central disk's rigid peak (rad/s), whose rings weigh by `kappa`:
+        the weighted mean of :meth:`disk_ring_errors`, as one error its rings share. 0 where
+        the pool is not clear of its noise.
+        """
+        e = self.disk_ring_errors(kappa)
         # one error shared by the disk's rings: the grains' frozen texture (the lamp's shading
         # is the same on every grain) makes them err together, so the peak's weighted mean of
         # their errors is not averaged down (measured: on 5 px grains the rings at 2.5-5.5 mm
         # all read 3-6 % high, where combining them as independent stated 1.6 % for the disk;
         # bench/measured/2026-12-24/disk_frozen_criteria.md)
-        e = np.sqrt(k_mean / self.pixels_r2)
-        k = np.where(np.isfinite(e), kappa, 0.0)
-        return float(np.sum(k * np.where(np.isfinite(e), e, 0.0)) / k.sum()) if k.sum() > 0 else 0.0
+        return 0.0 if e is None else shared_disk_error(e, kappa)
 
 
 def _ring_halves(acc: RingAccumulator, i: int, li: int, weights: np.ndarray, phi0: float):

@@ -39,6 +39,7 @@ from .polar import polar_grid, ring_edges
 from .quantised import (
     LOCK_SHIFT_PX,
     candidate_frames,
+    lag_shift_px,
     peak_lock_error,
     quantisation_error,
     texture_jumps,
@@ -381,7 +382,7 @@ def _frozen_disk(om0: Omega0, *, span_s: float, mm_per_px: float, radius_mm: flo
     w, e = float(om0.omega0), float(om0.omega0_err)
     if not (np.isfinite(w) and np.isfinite(e) and abs(w) > FROZEN_DISK_SIGMA * e):
         return None
-    moved = abs(w) * span_s * radius_mm / mm_per_px
+    moved = float(lag_shift_px(w, radius_mm, span_s, mm_per_px=mm_per_px))
     return moved if moved < FROZEN_DISK_PX else None
 
 

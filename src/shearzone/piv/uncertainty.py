@@ -30,6 +30,7 @@ __all__ = [
     "disk_error",
     "grain_sampling_error",
     "ring_errors",
+    "shared_disk_error",
     "texture_error",
 ]
 
@@ -42,11 +43,28 @@ def disk_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
     pixels) enters as the weighted mean's: ``sqrt(sum(w_i^2 e_i^2))`` with
     ``w = kappa / sum(kappa)``. Rings with a NaN error do not count; 0 without weights.
     """
-    k = np.where(np.isfinite(ring_err), np.asarray(kappa, dtype=float), 0.0)
+    k, e = _disk_weights(ring_err, kappa)
     if k.sum() <= 0:
         return 0.0
     wts = k / k.sum()
-    return float(np.sqrt(np.sum((wts * np.where(np.isfinite(ring_err), ring_err, 0.0)) ** 2)))
+    return float(np.sqrt(np.sum((wts * e) ** 2)))
+
+
+def shared_disk_error(ring_err: np.ndarray, kappa: np.ndarray) -> float:
+    """The error of the central disk's rigid peak made by one error its rings share.
+
+    An error common to the disk's rings (the grains' frozen texture) is not averaged down by
+    the peak: it enters as the weighted mean ``sum(w_i e_i)``, with the weights and the rule
+    for NaN of :func:`disk_error`.
+    """
+    k, e = _disk_weights(ring_err, kappa)
+    return float(np.sum(k * e) / k.sum()) if k.sum() > 0 else 0.0
+
+
+def _disk_weights(ring_err: np.ndarray, kappa: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The peak's ring weights `kappa` and the rings' errors, both 0 where the error is NaN."""
+    ok = np.isfinite(ring_err)
+    return np.where(ok, np.asarray(kappa, dtype=float), 0.0), np.where(ok, ring_err, 0.0)
 
 
 def texture_error(omega, r_mm, grain_diameter_mm: float, fraction: float):
