@@ -74,6 +74,23 @@ def test_batch_cli_expands_a_parent_folder_and_exits_2_on_failure(folders, tmp_p
     assert "2 written" in captured.out
 
 
+@pytest.mark.parametrize("workers", [1, 2])
+def test_each_folders_warnings_reach_the_caller_led_by_its_name(folders, tmp_path, workers):
+    # in a worker process a warning reaches no terminal, and unnamed it does not say which run
+    _, good, _ = folders
+    truth = xr.load_dataset(good[0] / "truth.nc")
+    # both runs share the camera: an axis 2 px off is moved back by the flow, with a warning
+    off = (float(truth.center_px_x) + 2.0, float(truth.center_px_y))
+    with pytest.warns(UserWarning) as said:
+        res = run_piv_batch(
+            good, tmp_path / "piv", workers=workers, center_px=off, mm_per_px=float(truth.mm_per_px)
+        )
+    assert len(res.written) == 2
+    messages = [str(w.message) for w in said]
+    for g in good:
+        assert sum(m.startswith(f"{g.name}: the flow's axis is") for m in messages) == 1
+
+
 def test_colliding_names_are_refused(tmp_path):
     (tmp_path / "a" / "run").mkdir(parents=True)
     (tmp_path / "b" / "run").mkdir(parents=True)

@@ -15,12 +15,17 @@
   (``pip install 'shearzone[dask]'``); the workers must see the frame folders under the same
   (absolute) paths, e.g. on a shared file system. The task returns the dataset and this process
   writes it, so no worker writes netCDF (not safe from several threads of one process).
+- A folder's warnings (an axis the flow moved, an omega0 that may be off by more than its error,
+  ...) are caught where it ran, in a worker process or on the cluster, and issued again here,
+  once each, led by the folder's name: in a worker they would reach no terminal, and unnamed
+  they would not say which of many runs they are about.
 """
 
 from __future__ import annotations
 
 import os
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -83,11 +88,27 @@ def _init_worker(threads: int) -> None:
         pass
 
 
-def _piv_task(folder: str, options: dict[str, Any]) -> xr.Dataset:
-    """One folder's PIV, in memory (the caller writes it)."""
+#: What a folder's PIV returns to the batch: its dataset, and each warning it gave (category,
+#: message), in order, once each.
+_Said = list[tuple[type[Warning], str]]
+
+
+def _piv_task(folder: str, options: dict[str, Any]) -> tuple[xr.Dataset, _Said]:
+    """One folder's PIV, in memory (the caller writes it), with the warnings it gave."""
     from shearzone.piv import run_piv
 
-    return run_piv(folder, output=None, progress=False, **options)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        ds = run_piv(folder, output=None, progress=False, **options)
+    said = list(dict.fromkeys((w.category, str(w.message)) for w in caught))
+    return ds, said
+
+
+def _warn_for(src: Path, said: _Said) -> None:
+    """Issue a folder's warnings again in this process, each led by the folder's name."""
+    name = output_path(src, ".").stem
+    for category, message in said:
+        warnings.warn(f"{name}: {message}", category, stacklevel=5)  # run_piv_batch's caller
 
 
 def _message(exc: BaseException) -> str:
@@ -134,6 +155,12 @@ def run_piv_batch(
     -------
     BatchResult
 
+    Warns
+    -----
+    Warning
+        Each warning a folder's PIV gave, with its category, once, led by the folder's name
+        (``"run3: ..."``), in every mode (this process, local processes, Dask).
+
     Raises
     ------
     InputError
@@ -166,8 +193,10 @@ def run_piv_batch(
             failed.append((s, "no such frame folder or video"))
     todo = [(s, o) for s, o in todo if s.exists()]
 
-    def finish(src: Path, out: Path, ds: xr.Dataset | None, exc: BaseException | None) -> None:
-        if exc is None and ds is not None:
+    def finish(src: Path, out: Path, got: tuple | None, exc: BaseException | None) -> None:
+        if exc is None and got is not None:
+            ds, said = got
+            _warn_for(src, said)
             try:
                 write_netcdf_atomic(ds, out, kind="piv")
                 written.append(out)
@@ -205,11 +234,11 @@ def _run_local(
     if n == 1:
         for src, out in todo:
             try:
-                ds = _piv_task(str(src), options)
+                got = _piv_task(str(src), options)
             except Exception as exc:  # one folder's failure must not stop the batch
                 finish(src, out, None, exc)
             else:
-                finish(src, out, ds, None)
+                finish(src, out, got, None)
             done()
         return
     import multiprocessing
