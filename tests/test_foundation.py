@@ -63,6 +63,17 @@ def test_experiment_bad_values(tmp_path, text, match):
         read_experiment(tmp_path)
 
 
+def test_numpy_numbers_are_numbers_and_stored_as_floats():
+    # a calibration read from an array is a NumPy scalar (float32 is no Python float); a NumPy
+    # boolean is no more a frame rate than a TOML one
+    exp = Experiment(fps=np.float32(30), mm_per_px=np.float32(0.25), center_px=(np.int64(3), 4))
+    assert exp.fps == 30.0 and type(exp.fps) is float
+    assert exp.mm_per_px == pytest.approx(0.25) and type(exp.mm_per_px) is float
+    assert exp.center_px == (3.0, 4.0) and all(type(v) is float for v in exp.center_px)
+    with pytest.raises(InputError, match="fps must be a positive"):
+        Experiment(fps=np.True_)
+
+
 def test_overrides_beat_file():
     exp = merge_overrides(Experiment(fps=30.0), fps=60.0, omega_drive=None)
     assert exp.fps == 60.0 and exp.omega_drive is None

@@ -9,11 +9,14 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import os
 import tomllib
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from shearzone._files import write_text_atomic
 from shearzone.errors import InputError
@@ -99,11 +102,17 @@ class Experiment:
             if len(c) != 2 or not all(_is_number(v) and math.isfinite(v) for v in c):
                 raise InputError(f"center_px must be two numbers [x, y], got {self.center_px!r}")
             object.__setattr__(self, "center_px", (float(c[0]), float(c[1])))
+        # stored as Python floats, whatever number type was given (a NumPy float32, say)
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name != "center_px" and value is not None:
+                object.__setattr__(self, f.name, float(value))
 
 
 def _is_number(value: object) -> bool:
-    """A real number (int or float), not a bool (TOML ``true`` is no frame rate)."""
-    return isinstance(value, int | float) and not isinstance(value, bool)
+    """A real number (int, float or a NumPy scalar such as float32), not a bool (TOML ``true``
+    is no frame rate)."""
+    return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
 
 
 _FIELDS = {f.name for f in dataclasses.fields(Experiment)}
