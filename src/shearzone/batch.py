@@ -196,13 +196,15 @@ def run_piv_batch(
     def finish(src: Path, out: Path, got: tuple | None, exc: BaseException | None) -> None:
         if exc is None and got is not None:
             ds, said = got
-            _warn_for(src, said)
             try:
                 write_netcdf_atomic(ds, out, kind="piv")
                 written.append(out)
-                return
             except (OSError, ShearzoneError) as err:
                 exc = err
+            # after the write: where warnings are errors (python -W error), the file is there
+            _warn_for(src, said)
+            if exc is None:
+                return
         msg = _message(exc) if exc is not None else "no result"
         failed.append((src, msg))
 
