@@ -77,6 +77,28 @@ def test_no_zone_gives_nan():
     assert math.isnan(fit_erf(R, flat).R_s_mm)
 
 
+@pytest.mark.parametrize("end", ["wall", "axis"])
+def test_a_zone_cut_by_the_end_of_the_profile_is_nan_and_the_erf_fit_sees_it(end):
+    # the variance is taken over R_s +- 4 sigma (sigma = delta / sqrt 2); cut by the profile's
+    # last ring (99.75 mm) or by the 5 mm inner end of r_range_mm it used to read delta low
+    # without a word (6.08 +- 0.07 mm for a true 8 at R_s = 95)
+    delta = 8.0
+
+    def at(k):  # R_s k widths from that end
+        return 99.75 - k * delta if end == "wall" else 5.0 + k * delta
+
+    cut = shear_rate_zone(R, erf_profile(R, at(1.5), delta, 1.0))
+    assert math.isnan(cut.R_s_mm) and math.isnan(cut.delta_mm)
+    assert "reaches the end of the profile" in cut.note and "error-function fit" in cut.note
+    fit = fit_erf(R, erf_profile(R, at(1.5), delta, 1.0))
+    assert fit.delta_mm == pytest.approx(delta, rel=1e-4)
+    # just inside (the window cut at 2.5 widths, 3.5 sigma): kept, and right; the cut alone
+    # makes a Gaussian zone's width 0.2 % low, within the 1 % the rule allows
+    inside = shear_rate_zone(R, erf_profile(R, at(2.5), delta, 1.0))
+    assert inside.delta_mm == pytest.approx(delta, rel=0.01)
+    assert inside.R_s_mm == pytest.approx(at(2.5), abs=0.01 * delta)
+
+
 def test_invalid_rings_are_ignored():
     w = erf_profile(R, 60.0, 8.0, 1.0)
     valid = np.ones(R.size, int)

@@ -137,6 +137,41 @@ def _moment_window(rate: _ShearRate, start: _Window, window_sigmas: float) -> _W
     return _Window(centre, sigma, float(lo), float(hi))
 
 
+#: Largest bias of delta (relative) that the clipping of the moment window by an end of the
+#: profile may make, for a Gaussian zone, before the estimate is NaN (the window's own
+#: truncation at 4 sigma makes 0.13 %).
+MAX_CLIPPING_BIAS = 0.01
+
+
+def _clipping_bias(window: _Window, window_sigmas: float, ends: tuple[float, float]) -> float:
+    """How much lower (relative) the ends of the profile make a Gaussian zone's width than the
+    nominal window does: 0 where centre +- k sigma lies within `ends` (mm).
+
+    With a = max(-k, (ends[0] - centre) / sigma) and b = min(k, (ends[1] - centre) / sigma),
+    one minus the ratio of the standard deviations of a standard normal truncated to [a, b]
+    and to [-k, k].
+    """
+    k = window_sigmas
+    a = max(-k, (ends[0] - window.centre_mm) / window.sigma_mm)
+    b = min(k, (ends[1] - window.centre_mm) / window.sigma_mm)
+    if a <= -k and b >= k:
+        return 0.0
+    return max(0.0, 1.0 - math.sqrt(_truncated_variance(a, b) / _truncated_variance(-k, k)))
+
+
+def _truncated_variance(a: float, b: float) -> float:
+    """Variance of a standard normal truncated to [a, b]."""
+
+    def pdf(x: float) -> float:
+        return math.exp(-0.5 * x * x) / math.sqrt(2.0 * math.pi)
+
+    mass = 0.5 * (math.erf(b / math.sqrt(2.0)) - math.erf(a / math.sqrt(2.0)))
+    if not mass > 0:
+        return 0.0
+    mean = (pdf(a) - pdf(b)) / mass
+    return max(0.0, 1.0 + (a * pdf(a) - b * pdf(b)) / mass - mean * mean)
+
+
 def _peak_radius(rate: _ShearRate, sigma_mm: float) -> float:
     """The radius of the maximum of s (mm), smoothed over two sigma, refined by a parabola.
 
@@ -178,6 +213,16 @@ def estimate_zone(
     window = _moment_window(rate, start, window_sigmas)
     if window is None:
         return nan("the shear rate has no positive weight or variance about its peak")
+    ends = (float(rate.r_mm[0]), float(rate.r_mm[-1]))
+    cut = _clipping_bias(window, window_sigmas, ends)
+    if cut > MAX_CLIPPING_BIAS:
+        c, k = window.centre_mm, window_sigmas
+        end = ends[0] if c - k * window.sigma_mm < ends[0] else ends[1]
+        return nan(
+            f"the shear zone reaches the end of the profile at {end:.1f} mm: its window "
+            f"(R_s +- {k:g} sigma) is cut there, which alone makes delta {100 * cut:.0f} % "
+            "low; the error-function fit sees the whole zone"
+        )
     var = window.sigma_mm**2 - rate.dr**2 / 12.0
     if not var > 0:
         return nan("the shear zone is narrower than the ring spacing")

@@ -171,7 +171,12 @@ def shear_rate_zone(
     -------
     ShearRateZone
         NaN fields, with a note saying why, when the profile has no decreasing zone (e.g. all
-        zero: a closed band) or when the estimate is unstable (see above).
+        zero: a closed band), when the estimate is unstable (see above), or when the zone
+        reaches an end of the profile (the last ring, or ``r_range_mm[0]``): there the window
+        is cut, and where the cut alone would make a Gaussian zone's delta more than 1 % low
+        (about 2 delta from the end) the variance is not the zone's. Before 2026-12-24 such
+        zones read delta low without a word (6.08 +- 0.07 mm for a true 8 at R_s = 95 mm);
+        :func:`fit_erf` fits the whole erf and reads them right.
     """
     if smooth_mm < 0 or window_sigmas <= 0:
         raise InputError("smooth_mm must be >= 0 and window_sigmas > 0")
