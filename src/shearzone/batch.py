@@ -193,7 +193,9 @@ def run_piv_batch(
             failed.append((s, "no such frame folder or video"))
     todo = [(s, o) for s, o in todo if s.exists()]
 
-    def finish(src: Path, out: Path, got: tuple | None, exc: BaseException | None) -> None:
+    def finish(
+        src: Path, out: Path, got: tuple[xr.Dataset, _Said] | None, exc: BaseException | None
+    ) -> None:
         if exc is None and got is not None:
             ds, said = got
             try:

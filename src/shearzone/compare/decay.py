@@ -94,7 +94,7 @@ def fit_exponential_decay(
     if err is None:
         return _log_fit(x[positive], y[positive], None)
     start = _log_fit(x[positive], y[positive], err[positive])
-    return _linear_fit(x[use], y[use], err[use], start)
+    return _fit_in_omega0(x[use], y[use], err[use], start)
 
 
 def _log_fit(x: np.ndarray, y: np.ndarray, err: np.ndarray | None) -> ExponentialDecay:
@@ -123,7 +123,7 @@ def _log_fit(x: np.ndarray, y: np.ndarray, err: np.ndarray | None) -> Exponentia
     )
 
 
-def _linear_fit(
+def _fit_in_omega0(
     x: np.ndarray, y: np.ndarray, err: np.ndarray, start: ExponentialDecay
 ) -> ExponentialDecay:
     """Weighted least squares of y = exp(a - alpha x) itself, from `start` (the log fit)."""
@@ -138,17 +138,18 @@ def _linear_fit(
         m = model(p) / err
         return np.column_stack([m, -x * m])
 
+    failed = ExponentialDecay(math.nan, math.nan, math.nan, x.size, math.nan)
     p0 = np.array([math.log(start.amplitude), start.alpha])
     if not np.all(np.isfinite(p0)):
-        return ExponentialDecay(math.nan, math.nan, math.nan, x.size, math.nan)
+        return failed
     sol = least_squares(resid, p0, jac=jac, method="lm", xtol=1e-12, ftol=1e-12)
+    if not (sol.success and np.all(np.isfinite(sol.x))):
+        return failed
     jm = jac(sol.x)
     try:
         cov = np.linalg.inv(jm.T @ jm)
     except np.linalg.LinAlgError:
         cov = np.full((2, 2), math.nan)
-    if not (sol.success and np.all(np.isfinite(sol.x))):
-        return ExponentialDecay(math.nan, math.nan, math.nan, x.size, math.nan)
     dof = x.size - 2
     chi2 = float(np.sum(sol.fun**2))
     return ExponentialDecay(
