@@ -12,10 +12,7 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-
-from shearzone.compare import erf_profile, shear_rate_zone
-
-R = np.arange(0.25, 100.0, 0.5)
+from zone_gaps_decide import R, draw
 
 
 def main() -> None:
@@ -24,10 +21,7 @@ def main() -> None:
     rows = []
     for frac in (0.3, 0.4, 0.5, 0.6, 0.7):
         for _ in range(n):
-            rs, d = rng.uniform(40, 70), rng.uniform(4, 12)
-            w = erf_profile(R, rs, d, 1.0) + rng.normal(0, 0.003, R.size)
-            valid = (rng.random(R.size) >= frac).astype(int)
-            z = shear_rate_zone(R, w, valid=valid, omega_norm_err=np.full(R.size, 0.003))
+            rs, d, valid, z = draw(rng, frac)
             if not np.isfinite(z.R_s_mm):
                 continue
             sig = z.delta_mm / np.sqrt(2)

@@ -20,6 +20,18 @@ from shearzone.compare import erf_profile, shear_rate_zone
 R = np.arange(0.25, 100.0, 0.5)
 
 
+def draw(rng: np.random.Generator, frac: float):
+    """One draw: an erf profile (R_s 40-70 mm, delta 4-12 mm, noise 0.003 with its errors) with
+    a share `frac` of its rings not valid at random, and its shear-rate zone.
+
+    Returns ``(R_s, delta, valid, zone)``.
+    """
+    rs, d = rng.uniform(40, 70), rng.uniform(4, 12)
+    w = erf_profile(R, rs, d, 1.0) + rng.normal(0, 0.003, R.size)
+    valid = (rng.random(R.size) >= frac).astype(int)
+    return rs, d, valid, shear_rate_zone(R, w, valid=valid, omega_norm_err=np.full(R.size, 0.003))
+
+
 def main() -> None:
     rng = np.random.default_rng(int(sys.argv[1]))
     n = int(sys.argv[2])
@@ -27,10 +39,7 @@ def main() -> None:
     for frac in (0.0, 0.2, 0.3, 0.4, 0.5, 0.6):
         zr, zd = [], []
         for _ in range(n):
-            rs, d = rng.uniform(40, 70), rng.uniform(4, 12)
-            w = erf_profile(R, rs, d, 1.0) + rng.normal(0, 0.003, R.size)
-            valid = (rng.random(R.size) >= frac).astype(int)
-            z = shear_rate_zone(R, w, valid=valid, omega_norm_err=np.full(R.size, 0.003))
+            rs, d, _, z = draw(rng, frac)
             if frac == 0.0:
                 full.append([z.R_s_mm, z.delta_mm, z.R_s_err_mm, z.delta_err_mm])
             if np.isfinite(z.R_s_mm):

@@ -12,10 +12,7 @@ from __future__ import annotations
 import sys
 
 import numpy as np
-
-from shearzone.compare import erf_profile, shear_rate_zone
-
-R = np.arange(0.25, 100.0, 0.5)
+from zone_gaps_decide import draw
 
 
 def main() -> None:
@@ -24,10 +21,7 @@ def main() -> None:
     for frac in (0.0, 0.2, 0.3, 0.4, 0.5, 0.6):
         zr, zd = [], []
         for _ in range(n):
-            rs, d = rng.uniform(40, 70), rng.uniform(4, 12)
-            w = erf_profile(R, rs, d, 1.0) + rng.normal(0, 0.003, R.size)
-            valid = (rng.random(R.size) >= frac).astype(int)
-            z = shear_rate_zone(R, w, valid=valid, omega_norm_err=np.full(R.size, 0.003))
+            rs, d, _, z = draw(rng, frac)
             if np.isfinite(z.R_s_mm):
                 zr.append((z.R_s_mm - rs) / z.R_s_err_mm)
                 zd.append((z.delta_mm - d) / z.delta_err_mm)
