@@ -1,0 +1,84 @@
+"""Dropped and repeated frames: does the PIV notice a camera that lost or repeated frames?
+
+    python dropped_frames.py SEED0 N [FOLDER]
+
+Each film of the default survey's draw (calibration given, `survey_independent.easy_case`) is
+read as rendered and in four damaged copies, each with the same truth (the frame rate is
+unchanged; the damage is the camera's):
+
+- ``drop1``: the middle frame's file deleted (numbering gap, one frame missing);
+- ``drop3``: three files deleted, at a quarter, a half and three quarters;
+- ``repeat1``: the middle frame's file overwritten with the one before it (a stalled frame);
+- ``shift1``: a copy of the middle frame inserted after it, every later frame renumbered (a
+  stall that delays the rest of the film by one frame).
+
+One JSON row per film and variant: `survey_independent.read`'s numbers (ring z, the share of
+valid rings beyond 3 sigma, omega0's z, warnings) or the refusal.
+"""
+
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+HERE = Path(__file__).resolve()
+sys.path.insert(0, str(HERE.parents[1] / "2026-12-23"))
+sys.path.insert(0, str(HERE.parents[2]))  # bench/
+import survey_independent as S  # noqa: E402
+from bench_piv_independent import F  # noqa: E402
+
+
+def frames(folder: Path) -> list[Path]:
+    return sorted(folder.glob("frame*.*"), key=lambda p: int(p.stem[5:]))
+
+
+def damage(src: Path, dst: Path, kind: str) -> None:
+    shutil.copytree(src, dst)
+    fs = frames(dst)
+    n = len(fs)
+    if kind == "drop1":
+        fs[n // 2].unlink()
+    elif kind == "drop3":
+        for k in (n // 4, n // 2, 3 * n // 4):
+            fs[k].unlink()
+    elif kind == "repeat1":
+        shutil.copy(fs[n // 2 - 1], fs[n // 2])
+    elif kind == "shift1":
+        ext = fs[0].suffix
+        for f in reversed(fs[n // 2 :]):
+            f.rename(dst / f"frame{int(f.stem[5:]) + 1}{ext}")
+        shutil.copy(dst / f"frame{n // 2}{ext}", dst / f"frame{n // 2 + 1}{ext}")
+    elif kind != "full":
+        raise ValueError(kind)
+
+
+def main() -> None:
+    seed0, n = int(sys.argv[1]), int(sys.argv[2])
+    root = Path(sys.argv[3]) if len(sys.argv) > 3 else Path("dropped_films")
+    for seed in range(seed0, seed0 + n):
+        c, auto, drawn = S.easy_case(seed)
+        base = root / f"f{seed}"
+        truth = F.render_case(c, base)
+        for kind in ("full", "drop1", "drop3", "repeat1", "shift1"):
+            row: dict[str, Any] = dict(seed=seed, variant=kind, frames=c.n_frames, **drawn)
+            folder = root / f"f{seed}_{kind}"
+            damage(base, folder, kind)
+            t0 = time.time()
+            try:
+                row.update(S.read(folder, truth, auto=False))
+            except Exception as e:  # refusals are outcomes
+                row["error"] = f"{type(e).__name__}: {str(e)[:200]}"
+            row["t"] = time.time() - t0
+            keep = ("seed", "variant", "kind", "frames", "amp", "rms", "z_rms", "omega0_z",
+                    "omega0_err_pct", "beyond3", "valid", "n_rings", "warnings", "error")
+            print(json.dumps({k: row.get(k) for k in keep}, default=float), flush=True)
+            shutil.rmtree(folder, ignore_errors=True)
+        shutil.rmtree(base, ignore_errors=True)
+
+
+if __name__ == "__main__":
+    main()
