@@ -60,7 +60,7 @@ def main() -> None:
     seed0, n = int(sys.argv[1]), int(sys.argv[2])
     root = Path(sys.argv[3]) if len(sys.argv) > 3 else Path("dropped_films")
     for seed in range(seed0, seed0 + n):
-        c, auto, drawn = S.easy_case(seed)
+        c, _auto, drawn = S.easy_case(seed)
         base = root / f"f{seed}"
         truth = F.render_case(c, base)
         for kind in ("full", "drop1", "drop3", "repeat1", "shift1"):
@@ -73,8 +73,22 @@ def main() -> None:
             except Exception as e:  # refusals are outcomes
                 row["error"] = f"{type(e).__name__}: {str(e)[:200]}"
             row["t"] = time.time() - t0
-            keep = ("seed", "variant", "kind", "frames", "amp", "rms", "z_rms", "omega0_z",
-                    "omega0_err_pct", "beyond3", "valid", "n_rings", "warnings", "error")
+            keep = (
+                "seed",
+                "variant",
+                "kind",
+                "frames",
+                "amp",
+                "rms",
+                "z_rms",
+                "omega0_z",
+                "omega0_err_pct",
+                "beyond3",
+                "valid",
+                "n_rings",
+                "warnings",
+                "error",
+            )
             print(json.dumps({k: row.get(k) for k in keep}, default=float), flush=True)
             shutil.rmtree(folder, ignore_errors=True)
         shutil.rmtree(base, ignore_errors=True)

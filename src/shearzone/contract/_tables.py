@@ -239,6 +239,22 @@ PIV = FileContract(
             "nonneg",
             False,
         ),
+        Attribute(
+            "frames_missing",
+            "1",
+            "frames missing in time within the film: gaps in a numbered folder's frame numbers "
+            "(a lost frame); pairs are formed in time, across none of them (a warning says so)",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "frames_repeated",
+            "1",
+            "frames whose image of the cell repeats the frame before it bit for bit (a camera's "
+            "repeated frame; a warning says so)",
+            "nonneg",
+            False,
+        ),
     ),
 )
 

@@ -38,6 +38,7 @@ __all__ = [
 ]
 
 MAX_STORE_BYTES = 3 * 2**30  # frames' spectra kept for long lags
+PROBE = 256  # about this many spectrum values are compared first, looking for a repeated frame
 
 
 @contextmanager
@@ -249,6 +250,9 @@ class RingAccumulator:
     power : ndarray of float64, shape (n_ring_spec,)
         Mean power spectrum of one frame per ring.
     n_frames : int
+    repeats : tuple of int
+        Frames (indices) whose ring spectra are exactly those of the frame before them: a
+        frame the camera repeated (the cell's image bit for bit the same).
     """
 
     grid: RingGrid
@@ -258,6 +262,7 @@ class RingAccumulator:
     n_pairs: np.ndarray
     power: np.ndarray
     n_frames: int
+    repeats: tuple[int, ...] = ()
 
 
 def accumulate_rings(
@@ -269,6 +274,7 @@ def accumulate_rings(
     progress: Progress | None = None,
     spectra: bool = False,
     odd_rows: bool = True,
+    times: np.ndarray | None = None,
 ) -> RingAccumulator:
     """Accumulate the ensemble ring cross-spectra of a frame sequence (one pass, lazily).
 
@@ -290,13 +296,31 @@ def accumulate_rings(
     odd_rows : bool
         Also accumulate each ring's odd polar rows alone (``cross_odd``, for
         :mod:`~shearzone.piv.halves`); without it ``cross_odd`` is empty.
+    times : ndarray of int, shape (n_frames,), optional
+        Each frame's time (frames of the sequence: 0, then increasing;
+        :attr:`~shearzone.piv.frames.FrameSequence.times`). Lags and pairs are in time: a pair
+        whose earlier frame is missing (a gap in the times) is not formed. Default:
+        consecutive.
 
     Returns
     -------
     RingAccumulator
     """
     p = params or PivParams()
-    nb, sched = block_plan(n_frames, p)
+    if times is None:
+        times = np.arange(n_frames, dtype=np.int64)
+    times = np.asarray(times, dtype=np.int64)
+    if times.shape != (n_frames,) or times[0] != 0 or np.any(np.diff(times) <= 0):
+        raise InputError(
+            f"internal: frame times must be {n_frames} increasing integers from 0, got "
+            f"{times[:5]}..."
+        )
+    # the frames' span in time: lags and pairs are planned over it, and formed where both
+    # frames of a pair are present
+    span = int(times[-1]) + 1
+    present = np.zeros(span, dtype=bool)
+    present[times] = True
+    nb, sched = block_plan(span, p)
     if not sched:
         raise FrameError(
             f"{n_frames} frame(s) are too few: at least 3 (two pairs at lag 1, one for each of "
@@ -314,13 +338,13 @@ def accumulate_rings(
     def last_use(t: int) -> int:
         best = -1
         for lag, step, _ in sched:
-            if t % step == 0 and t + lag <= n_frames - 1:
+            if t % step == 0 and t + lag <= span - 1 and present[t + lag]:
                 best = max(best, t + lag)
         return best
 
     # how many frames must be kept at once (simulated; cheap)
-    until_all = [last_use(t) for t in range(n_frames)]
-    alive = np.zeros(n_frames + 1, dtype=np.int64)
+    until_all = [last_use(t) if present[t] else -1 for t in range(span)]
+    alive = np.zeros(span + 1, dtype=np.int64)
     for t0, u in enumerate(until_all):
         if u > t0:
             alive[t0] += 1
@@ -339,10 +363,13 @@ def accumulate_rings(
     flat_cross = cross.reshape(len(sched) * nb, nrs)
     flat_odd = cross_odd.reshape(-1, nrs)
     work = np.empty(grid.map_x.shape, dtype=np.float32)
-    t = -1
-    for t, frame in enumerate(frames):
-        if t >= n_frames:
+    repeats: list[int] = []
+    probe = max(1, grid.n_spec // PROBE)
+    i = -1
+    for i, frame in enumerate(frames):
+        if i >= n_frames:
             raise InputError("internal: more frames than announced")
+        t = int(times[i])
         sb = free.pop()
         if spectra:
             if frame.shape != (grid.n_spec,):
@@ -350,10 +377,16 @@ def accumulate_rings(
             store[sb] = frame
         else:
             ring_spectra(frame, grid, out=store[sb], work=work)
+        # a repeated frame: its spectra those of the frame before, bit for bit (a probe spread
+        # over every ring first, the whole only when the probe matches)
+        prev = slot_of.get(int(times[i - 1])) if i > 0 else None
+        if prev is not None and np.array_equal(store[sb, ::probe], store[prev, ::probe]):
+            if np.array_equal(store[sb], store[prev]):
+                repeats.append(i)
         slots, targets = [], []
         for li, (lag, step, npl) in enumerate(sched):
             tp = t - lag
-            if tp >= 0 and tp % step == 0:
+            if tp >= 0 and tp % step == 0 and present[tp]:
                 b = (tp // step) * nb // npl
                 slots.append(slot_of[tp])
                 targets.append(li * nb + b)
@@ -369,8 +402,8 @@ def accumulate_rings(
             del until[old]
         if progress is not None:
             progress.update()
-    if t + 1 != n_frames:
-        raise InputError(f"internal: {t + 1} frames read, {n_frames} announced")
+    if i + 1 != n_frames:
+        raise InputError(f"internal: {i + 1} frames read, {n_frames} announced")
     return RingAccumulator(
         grid=grid,
         lags=np.array([s[0] for s in sched], dtype=np.int64),
@@ -379,4 +412,5 @@ def accumulate_rings(
         n_pairs=n_pairs,
         power=power / n_frames,
         n_frames=n_frames,
+        repeats=tuple(repeats),
     )

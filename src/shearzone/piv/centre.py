@@ -39,7 +39,7 @@ import scipy.fft
 
 from ._params import PivParams
 from .accumulate import accumulate_rings, single_threaded
-from .frames import frames_at
+from .frames import consecutive_run, frames_at
 from .polar import polar_grid, ring_edges, unwrap_polar
 from .rings import measure_rings
 
@@ -75,8 +75,12 @@ class CenterCheck:
 
 
 def _offset_once(frames, center, mm_per_px, *, fps, cell_radius_mm, n_check, ring_mm):
-    n = min(len(frames), n_check)
-    sub = frames_at(frames, range(n))
+    # the first run of frames consecutive in time (a numbered folder can have frames missing)
+    times = getattr(frames, "times", None)
+    i0, n = (0, min(len(frames), n_check)) if times is None else consecutive_run(times, n_check)
+    if n < 3:
+        return None
+    sub = frames_at(frames, range(i0, i0 + n))
     r_max = 0.8 * cell_radius_mm
     edges = ring_edges(r_max, ring_mm)
     edges = edges[edges >= 2.0]
@@ -171,7 +175,8 @@ def check_center(
     Parameters
     ----------
     frames : sequence of ndarray
-        Grey frames; the first `n_check` are used.
+        Grey frames; the first `n_check` are used (the first `n_check` consecutive in time,
+        when a ``times`` attribute says some are missing: the longest run if none is so long).
     center_px : (float, float)
         Axis to check (x, y) (px).
     mm_per_px : float

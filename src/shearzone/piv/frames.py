@@ -13,7 +13,7 @@ import queue
 import re
 import threading
 from collections import deque
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 from typing import Any
@@ -31,6 +31,8 @@ __all__ = [
     "IMAGE_SUFFIXES",
     "VIDEO_SUFFIXES",
     "FrameSequence",
+    "consecutive_run",
+    "frame_numbers",
     "list_frames",
     "to_gray",
     "video_fps",
@@ -39,6 +41,63 @@ __all__ = [
 
 def _natural_key(name: str) -> list[object]:
     return [int(tok) if tok.isdigit() else tok.lower() for tok in re.split(r"(\d+)", name)]
+
+
+#: A name that holds a frame number: any text, the number (the name's last run of digits), then
+#: text without digits (the suffix).
+_NUMBERED = re.compile(r"^(.*?)(\d+)(\D*)$")
+
+
+def frame_numbers(names: Sequence[str]) -> np.ndarray | None:
+    """The frame number in each name, when every name is the same text around one number.
+
+    Parameters
+    ----------
+    names : sequence of str
+        File names, in time order (:func:`list_frames`'s natural order).
+
+    Returns
+    -------
+    ndarray of int64, or None
+        The number of each name (its last run of digits: ``frame000123.png`` is 123), when all
+        names share the text before and after it and no two share a number; otherwise None (the
+        names say nothing of time, and the frames are taken as consecutive).
+    """
+    parts = [_NUMBERED.match(n) for n in names]
+    if not parts or any(m is None for m in parts):
+        return None
+    head = {(m.group(1), m.group(3).lower()) for m in parts if m is not None}
+    if len(head) != 1:
+        return None
+    nums = np.array([int(m.group(2)) for m in parts if m is not None], dtype=np.int64)
+    if np.any(np.diff(nums) <= 0):
+        return None
+    return nums
+
+
+def consecutive_run(times: np.ndarray, n: int) -> tuple[int, int]:
+    """The first run of `n` frames consecutive in time, or the longest run when none is so long.
+
+    Parameters
+    ----------
+    times : ndarray of int, shape (n_frames,)
+        Each frame's time (frames of the sequence, increasing; :attr:`FrameSequence.times`).
+    n : int
+        Frames wanted.
+
+    Returns
+    -------
+    (int, int)
+        Index of the run's first frame and the run's length (at most `n`).
+    """
+    times = np.asarray(times, dtype=np.int64)
+    breaks = np.flatnonzero(np.diff(times) != 1) + 1
+    starts = np.concatenate(([0], breaks))
+    ends = np.concatenate((breaks, [len(times)]))
+    lengths = ends - starts
+    long_enough = np.flatnonzero(lengths >= n)
+    k = int(long_enough[0]) if long_enough.size else int(np.argmax(lengths))
+    return int(starts[k]), int(min(n, lengths[k]))
 
 
 def list_frames(folder: str | os.PathLike[str]) -> list[Path]:
@@ -133,9 +192,23 @@ class FrameSequence:
         A frame folder or a video file (``.mp4 .avi .mov``).
     start, stop, step : int
         The frame range (Python slice semantics on the natural-sorted frames; `stop` None = end).
+        In a folder whose frames are numbered (:func:`frame_numbers`) the step is taken in
+        time: of the frames from `start` to `stop`, those whose numbers are a multiple of
+        `step` after the first one's.
 
     Attributes
     ----------
+    times : ndarray of int64, shape (n,)
+        Each selected frame's time in frames of the sequence (``step`` frames of the camera),
+        from 0. Consecutive (0, 1, 2, ...) for a video and for a folder whose names hold no
+        frame number; in a numbered folder, the number's offset from the first selected frame
+        over `step` (and over the numbers' common step, for a folder numbered 0, 10, 20, ...):
+        a gap in the numbering is a frame missing in time.
+    n_missing : int
+        Frames missing in time within the selection (``times[-1] + 1 - n``).
+    numbering_note : str
+        Empty; or why a numbered folder's numbers were not taken as times (they skip more than
+        the frames there are: timestamps, say), and the frames were taken as consecutive.
     shape : (int, int)
         (rows, columns) of every frame, from the first frame.
     names : list of str
@@ -172,6 +245,8 @@ class FrameSequence:
             if n <= 0:
                 raise FrameError(f"{self.source}: video holds no frames")
             self._indices = list(range(n))[start:stop:step]
+            times = np.arange(len(self._indices), dtype=np.int64)
+            self.numbering_note = ""
             self.files: list[Path] = []
             self.names = [f"{self.source.name}#{i}" for i in self._indices]
         else:
@@ -180,11 +255,16 @@ class FrameSequence:
                     f"{self.source}: not a frame folder or a video ({' '.join(VIDEO_SUFFIXES)})"
                 )
             self.video_fps = None
-            self.files = list_frames(self.source)[start:stop:step]
+            self.files, times, self.numbering_note = _select_in_time(
+                list_frames(self.source), start, stop, step
+            )
             self._indices = list(range(len(self.files)))
             self.names = [p.name for p in self.files]
         if not self._indices:
             raise FrameError(f"{self.source}: the frame range selects no frame")
+        self.times: np.ndarray = times
+        self.times.flags.writeable = False
+        self.n_missing = int(times[-1]) + 1 - len(times)
         self.step = step
         first = self._read_raw(0)
         self.shape: tuple[int, int] = (int(first.shape[0]), int(first.shape[1]))
@@ -483,6 +563,37 @@ class FrameSequence:
         finally:
             stop.set()
             thread.join(timeout=5)
+
+
+def _select_in_time(
+    files: list[Path], start: int, stop: int | None, step: int
+) -> tuple[list[Path], np.ndarray, str]:
+    """The frames of ``files[start:stop]`` taken every `step` in time, their times, and a note.
+
+    Without frame numbers in the names this is ``files[start:stop:step]``, consecutive. With
+    them (:func:`frame_numbers`) a frame's time is its number's offset from the first selected
+    one, over the numbers' common step; a frame whose offset is not a multiple of `step` is
+    left out. Numbers that skip more frames than there are are not frame numbers (timestamps,
+    say): the frames are then taken as consecutive, and the note says so.
+    """
+    nums = frame_numbers([p.name for p in files])
+    sel = files[start:stop]
+    if nums is not None and len(nums) > 1:
+        unit = int(np.gcd.reduce(np.diff(nums)))
+        off = (nums[start:stop] - (nums[start:stop][:1] if len(sel) else 0)) // unit
+        span = int(off[-1]) + 1 if len(off) else 0
+        if span > 2 * len(off):
+            note = (
+                f"the numbers in the frame names skip more frames than there are ({len(off)} "
+                f"frames numbered over {span} steps of {unit}): not taken as frame numbers, the "
+                "frames are taken as consecutive, in name order"
+            )
+            kept = sel[::step]
+            return kept, np.arange(len(kept), dtype=np.int64), note
+        keep = np.flatnonzero(off % step == 0)
+        return [sel[i] for i in keep], (off[keep] // step).astype(np.int64), ""
+    kept = sel[::step]
+    return kept, np.arange(len(kept), dtype=np.int64), ""
 
 
 def frames_at(frames: Any, indices: Iterable[int]) -> list[np.ndarray]:

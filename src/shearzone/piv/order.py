@@ -72,7 +72,9 @@ def check_order(
     Parameters
     ----------
     frames : sequence of ndarray
-        Grey frames (random access).
+        Grey frames (random access); a ``times`` attribute
+        (:attr:`~shearzone.piv.frames.FrameSequence.times`) gives each frame's time, and pairs
+        across a missing frame are left out.
     center_px : (float, float)
         Axis (x, y) (px).
     mm_per_px : float
@@ -100,6 +102,9 @@ def check_order(
     """
     n = len(frames)
     pairs = _pairs(n, n_runs, run_length)
+    times = getattr(frames, "times", None)
+    if times is not None:  # consecutive in time: a pair across a missing frame is left out
+        pairs = [(a, b) for a, b in pairs if times[b] - times[a] == 1]
     if len(pairs) < 6:
         return OrderCheck(0, 0, len(pairs))
     edges = ring_edges(0.9 * cell_radius_mm, 3.0)

@@ -174,14 +174,31 @@ def measure_profile(
         it = frames.iter_frames(transform=FrameSpectra(grid), counts=True)
     else:
         it = iter(frames)
+    # each frame's time (frames of the sequence): a numbered folder with a gap has frames
+    # missing in time (FrameSequence.times); pairs are formed in time
+    times = np.asarray(getattr(frames, "times", np.arange(n_frames)), dtype=np.int64)
+    attrs["frames_missing"] = int(times[-1]) + 1 - n_frames
     if threaded and hasattr(frames, "retain"):
         # the frames the jump check looks at after the pass: kept as the pass decodes them
-        frames.retain(candidate_frames(n_frames))
+        frames.retain(candidate_frames(n_frames, times=times))
     with single_threaded(), Progress(n_frames, "piv", enabled=progress) as bar:
-        acc = accumulate_rings(it, grid, n_frames, params=p, progress=bar, spectra=threaded)
+        acc = accumulate_rings(
+            it, grid, n_frames, params=p, progress=bar, spectra=threaded, times=times
+        )
     dt = frame_step / fps
     rings = measure_rings(acc, dt_s=dt, params=p)
     _report(rings, inside=acc.grid.inside, min_contrast=p.min_contrast)
+    attrs["frames_repeated"] = len(acc.repeats)
+    if acc.repeats and len(acc.repeats) < n_frames - 1:
+        names = getattr(frames, "names", None)
+        first = names[acc.repeats[0]] if names else f"frame {acc.repeats[0]}"
+        warnings.warn(
+            f"{len(acc.repeats)} frame(s) repeat the one before them exactly (the first: "
+            f"{first}): a camera that repeated a frame in place of a lost one kept the time, and "
+            "that costs little; if it stalled there instead and the frames after it are late, "
+            "omega is biased: measure the frames before and after it apart (--start/--stop)",
+            stacklevel=2,
+        )
     err_kw = dict(
         grain_diameter_mm=grain_diameter_mm,
         texture_fraction=p.texture_error_for(grain_px),
@@ -194,7 +211,7 @@ def measure_profile(
     )
     # point-sampled frames (grain edges that jump between pixels) hide a shift the blocks
     # cannot see where the texture moved a few px or less over the film (quantised.py)
-    span = (n_frames - 1) * dt
+    span = int(times[-1]) * dt
     r_c = 0.5 * (edges[:-1] + edges[1:])
     jumps = texture_jumps(
         frames,
@@ -204,6 +221,7 @@ def measure_profile(
         omega_img=np.where(rings.valid == 1, rings.omega_img, np.nan),
         dt_s=dt,
         r_max_mm=r_max,
+        times=times,
     )
     if hasattr(frames, "release"):
         frames.release()

@@ -97,21 +97,28 @@ class TextureJumps:
     point_sampled: bool
 
 
-def _pairs(n_frames: int) -> list[tuple[int, int]]:
-    """The pairs ``(base, lag)`` the jump check may look at: the first and the middle frame,
-    each with the frames 1, 2, 4, ... after it."""
+def _pairs(n_frames: int, times: np.ndarray | None = None) -> list[tuple[int, int, int]]:
+    """The pairs ``(base, lag, partner)`` the jump check may look at: the first and the middle
+    frame (indices), each with the frames 1, 2, 4, ... later in time (`lag`) that are present
+    (`partner`: their index). `times`: each frame's time (default: consecutive)."""
+    if times is None:
+        times = np.arange(n_frames)
+    index = {int(t): i for i, t in enumerate(times)}
     out = []
     for base in dict.fromkeys((0, n_frames // 2)):
         k = 1
-        while base + k < n_frames:
-            out.append((base, k))
+        while int(times[base]) + k <= int(times[-1]):
+            partner = index.get(int(times[base]) + k)
+            if partner is not None:
+                out.append((base, k, partner))
             k *= 2
     return out
 
 
-def candidate_frames(n_frames: int) -> list[int]:
-    """The frames :func:`texture_jumps` may look at in a film of `n_frames` (its pairs')."""
-    return sorted({i for base, k in _pairs(n_frames) for i in (base, base + k)} | {0})
+def candidate_frames(n_frames: int, *, times: np.ndarray | None = None) -> list[int]:
+    """The frames :func:`texture_jumps` may look at in a film of `n_frames` (its pairs');
+    `times`: each frame's time (default: consecutive)."""
+    return sorted({i for base, _, j in _pairs(n_frames, times) for i in (base, j)} | {0})
 
 
 def texture_jumps(
@@ -123,6 +130,7 @@ def texture_jumps(
     omega_img: np.ndarray,
     dt_s: float,
     r_max_mm: float,
+    times: np.ndarray | None = None,
 ) -> TextureJumps:
     """Do the frames change in jumps where the texture moved a small fraction of a pixel?
 
@@ -148,6 +156,8 @@ def texture_jumps(
         Time between consecutive frames (s).
     r_max_mm : float
         Outermost radius looked at (mm).
+    times : ndarray of int, shape (n_frames,), optional
+        Each frame's time (frames of the sequence; default: consecutive): pairs are in time.
 
     Returns
     -------
@@ -175,33 +185,33 @@ def texture_jumps(
     # then decoded at once, in parallel threads for a FrameSequence)
     window: dict[int, np.ndarray] = {}  # the pixels a lag moves into the window: per lag
     plan = []
-    for base, k in _pairs(n):
+    for base, k, partner in _pairs(n, times):
         if k not in window:
             t = k * dt_s
             window[k] = inside & (speed * t >= MIN_SHIFT_PX) & (speed * t <= MAX_SHIFT_PX)
         size = int(window[k].sum())
         if size >= 100:
-            plan.append((size, base, k))
+            plan.append((size, base, k, partner))
     plan.sort(reverse=True)
-    cum = np.cumsum([size for size, _, _ in plan])
+    cum = np.cumsum([size for size, _, _, _ in plan])
     plan = plan[: min(MAX_PAIRS, int(np.searchsorted(cum, ENOUGH_CHECKED)) + 1)]
     if not plan:
         return none
-    need = sorted({i for _, base, k in plan for i in (base, base + k)})
+    need = sorted({i for _, base, _, j in plan for i in (base, j)})
     got = dict(zip(need, frames_at(frames, need), strict=True))
     checked = jumps = agree = 0
-    for base in sorted({base for _, base, _ in plan}):
+    for base in sorted({base for _, base, _, _ in plan}):
         a = np.asarray(got[base], dtype=np.float32)[y0:y1, x0:x1]
         gx = cv2.Sobel(a, cv2.CV_32F, 1, 0, ksize=1, scale=0.5)
         gy = cv2.Sobel(a, cv2.CV_32F, 0, 1, ksize=1, scale=0.5)
         step = 2.0 * cv2.dilate(np.hypot(gx, gy), np.ones((3, 3), np.uint8))
         # the smooth change's sense: b(x) = a(x - v t), v = omega (-dy, dx) (image sense)
         rate = -om * (-dy * gx + dx * gy)
-        for _, b0, k in plan:
+        for _, b0, k, partner in plan:
             if b0 != base:
                 continue
             region = window[k]
-            b = np.asarray(got[base + k], dtype=np.float32)[y0:y1, x0:x1]
+            b = np.asarray(got[partner], dtype=np.float32)[y0:y1, x0:x1]
             d = b[region] - a[region]
             d -= np.median(d)
             sigma = 1.4826 * float(np.median(np.abs(d)))

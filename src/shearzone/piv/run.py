@@ -39,6 +39,12 @@ _EXP_FIELDS = {f.name for f in dataclasses.fields(Experiment)}
 _PIV_FIELDS = {f.name for f in dataclasses.fields(PivParams)}
 
 
+def _first_gap(frames: FrameSequence) -> str:
+    """The name of the frame that the first missing one follows."""
+    k = int(np.flatnonzero(np.diff(frames.times) > 1)[0])
+    return frames.names[k]
+
+
 def _calibration_frames(frames: FrameSequence, n: int = 5) -> np.ndarray:
     """A few frames spread over the video, stacked (the wall search measures the grain
     texture on each, so that moving grains keep it, and traces the wall on their mean)."""
@@ -289,6 +295,15 @@ def run_piv(
         raise InputError(
             f"{src}: {len(frames)} frame(s) selected; at least {MIN_FRAMES} are needed "
             "(two pairs at lag 1, one for each of the two blocks that give omega_err)"
+        )
+    if frames.numbering_note:
+        warnings.warn(f"{src}: {frames.numbering_note}", stacklevel=2)
+    if frames.n_missing:
+        warnings.warn(
+            f"{src}: {frames.n_missing} frame(s) missing from the numbering, the first after "
+            f"{_first_gap(frames)}: each frame is measured at its number's time, and no pair is "
+            "formed across a missing frame",
+            stacklevel=2,
         )
     cal_frames = _calibration_frames(frames)
     cal_kw = dict(

@@ -1,0 +1,140 @@
+"""Frames missing or repeated: a numbered folder's gaps are frames missing in time.
+
+A camera (or its software) that loses a frame leaves a gap in a folder's numbering. Read as
+consecutive, every frame after the gap is a frame late: one frame missing out of 91 put 10-46 %
+of rings beyond 3 sigma on the independent renderer's smooth bottom, with no warning (probe of
+2026-12-24, ``bench/measured/2026-12-24/dropped_frames.py``). The frame numbers are times.
+"""
+
+from __future__ import annotations
+
+import shutil
+import warnings
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+import xarray as xr
+from test_piv_helpers import ring_truth
+
+from shearzone.data_synthetic import Camera, ErfProfile, synthesize
+from shearzone.piv import FrameSequence, run_piv
+from shearzone.piv.frames import consecutive_run, frame_numbers
+
+
+def _write(folder: Path, names: list[str]) -> None:
+    folder.mkdir(exist_ok=True)
+    for k, name in enumerate(names):
+        assert cv2.imwrite(str(folder / name), np.full((4, 4), k, np.uint8))
+
+
+@pytest.mark.parametrize(
+    ("names", "numbers"),
+    [
+        (["frame_000001.png", "frame_000002.png", "frame_000004.png"], [1, 2, 4]),
+        (["cam2_7.tif", "cam2_8.tif", "cam2_10.tif"], [7, 8, 10]),  # the last digit run
+        (["a1.png", "a2.png", "b3.png"], None),  # not one pattern: no times in the names
+        (["x1.png", "x01.png"], None),  # one number twice
+        (["first.png", "second.png"], None),
+    ],
+)
+def test_frame_numbers(names: list[str], numbers: list[int] | None) -> None:
+    got = frame_numbers(names)
+    assert (got is None) == (numbers is None)
+    if numbers is not None:
+        assert got.tolist() == numbers
+
+
+def test_consecutive_run() -> None:
+    times = np.array([0, 1, 2, 4, 5, 6, 7, 8, 10])
+    assert consecutive_run(times, 4) == (3, 4)  # the first run of 4
+    assert consecutive_run(times, 9) == (3, 5)  # none so long: the longest
+    assert consecutive_run(np.arange(30), 24) == (0, 24)
+
+
+def test_a_gap_in_the_numbering_is_a_missing_frame(tmp_path: Path) -> None:
+    _write(tmp_path, [f"f{i}.png" for i in (0, 1, 2, 3, 4, 6, 7, 8, 9)])
+    frames = FrameSequence(tmp_path)
+    assert frames.times.tolist() == [0, 1, 2, 3, 4, 6, 7, 8, 9]
+    assert frames.n_missing == 1
+    # the step is taken in time: every second frame from f1 is f1, f3, (f5 missing), f7, f9
+    frames = FrameSequence(tmp_path, start=1, step=2)
+    assert frames.names == ["f1.png", "f3.png", "f7.png", "f9.png"]
+    assert frames.times.tolist() == [0, 1, 3, 4]
+    # numbered in tens: the numbers' common step is one frame
+    _write(tmp_path / "tens", [f"g{i:04d}.png" for i in (0, 10, 20, 40)])
+    assert FrameSequence(tmp_path / "tens").times.tolist() == [0, 1, 2, 4]
+
+
+def test_numbers_that_skip_more_than_the_frames_are_not_times(tmp_path: Path) -> None:
+    """Timestamps in the names (milliseconds at 30 fps, say) are not frame numbers."""
+    _write(tmp_path, [f"img_{ms}.png" for ms in (1000, 1033, 1067, 1100, 1133)])
+    frames = FrameSequence(tmp_path)
+    assert frames.times.tolist() == [0, 1, 2, 3, 4]
+    assert frames.n_missing == 0
+    assert "not taken as frame numbers" in frames.numbering_note
+
+
+def test_gapless_names_are_consecutive(tmp_path: Path) -> None:
+    _write(tmp_path, [f"frame{i}.png" for i in range(1, 11)])
+    frames = FrameSequence(tmp_path, start=1, stop=9, step=3)
+    assert frames.times.tolist() == [0, 1, 2]
+    assert frames.n_missing == 0 and frames.numbering_note == ""
+
+
+# --- end to end -----------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def film(tmp_path_factory) -> Path:
+    """A rough bottom on the 400 px camera: the core moves 1.4 px a frame."""
+    out = tmp_path_factory.mktemp("times") / "film"
+    synthesize(
+        out,
+        ErfProfile(R_s_mm=60.0, delta_mm=8.0),
+        camera=Camera(size_px=(400, 400)),
+        n_frames=48,
+        seed=5,
+    )
+    return out
+
+
+def _beyond_3_sigma(ds: xr.Dataset, folder: Path) -> float:
+    truth = xr.open_dataset(folder / "truth.nc")
+    om = abs(ds.attrs["omega_drive"])
+    z = (ds.omega_norm.values - ring_truth(ds, truth)) / (ds.omega_err.values / om)
+    ok = ds.valid.values == 1
+    return float(np.mean(np.abs(z[ok]) > 3))
+
+
+def test_frames_missing_from_the_numbering_are_measured_in_time(film: Path, tmp_path: Path) -> None:
+    """Three frames deleted: read as consecutive, the frames after each gap are late; measured
+    at their numbers' times, every ring is as honest as in the whole film (at most 5 % beyond
+    3 sigma, the rule of issue 9), and one warning names the first gap."""
+    cut = tmp_path / "cut"
+    shutil.copytree(film, cut)
+    names = sorted(cut.glob("frame_*.png"))
+    for k in (12, 24, 25):
+        names[k].unlink()
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        ds = run_piv(cut, progress=False)
+    missing = [str(w.message) for w in said if "missing from the numbering" in str(w.message)]
+    assert len(missing) == 1 and "first after frame_000011.png" in missing[0]
+    assert ds.attrs["frames_missing"] == 3
+    assert ds.attrs["n_frames"] == 45
+    assert int(ds.valid.sum()) >= 0.8 * ds.sizes["r"]
+    assert _beyond_3_sigma(ds, cut) <= 0.05
+
+
+def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:
+    """A frame overwritten by the one before it (a camera's repeat) is said, in one warning."""
+    rep = tmp_path / "repeat"
+    shutil.copytree(film, rep)
+    names = sorted(rep.glob("frame_*.png"))
+    shutil.copy(names[20], names[21])
+    with pytest.warns(UserWarning, match=r"1 frame\(s\) repeat .*frame_000021\.png"):
+        ds = run_piv(rep, progress=False)
+    assert ds.attrs["frames_repeated"] == 1
+    assert ds.attrs["frames_missing"] == 0
