@@ -45,6 +45,13 @@ def write(seed0: int, n: int, out: Path) -> None:
         print(seed, flush=True)
 
 
+def _same(x, y) -> bool:
+    """Equal values (NaN equal to NaN)."""
+    if isinstance(x, str) or isinstance(y, str):
+        return x == y
+    return bool(np.array_equal(x, y, equal_nan=True))
+
+
 def compare(a: Path, b: Path) -> None:
     bad = 0
     for fa in sorted(a.glob("f*.nc")):
@@ -52,9 +59,7 @@ def compare(a: Path, b: Path) -> None:
         same_vars = all(da[v].identical(db[v]) for v in da.variables) and set(da.variables) == set(
             db.variables
         )
-        same_attrs = all(
-            k in db.attrs and np.array_equal(da.attrs[k], db.attrs[k]) for k in da.attrs
-        )
+        same_attrs = all(k in db.attrs and _same(da.attrs[k], db.attrs[k]) for k in da.attrs)
         new = sorted(set(db.attrs) - set(da.attrs))
         extra = {k: db.attrs[k] for k in new}
         ok = same_vars and same_attrs
