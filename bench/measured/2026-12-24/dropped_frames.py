@@ -14,6 +14,12 @@ unchanged; the damage is the camera's):
 
 One JSON row per film and variant: `survey_independent.read`'s numbers (ring z, the share of
 valid rings beyond 3 sigma, omega0's z, warnings) or the refusal.
+
+``--naming unnumbered``: each (damaged) folder's frames renamed ``x00000.png ...`` in order, so
+that the names say nothing of a gap (as in a video); ``--naming mp4``: the damaged frames
+written as one mp4v video (`footage.mp4`, the renderer's fps), read as a video. Run 2026-12-24
+on seeds 12200-12205 (main 0e700f1, the probe) and 12210-12223 (87b222a and be720ce), numbered;
+on 12230-12245 in all three namings (the frame-timing change, `frame_timing_criteria.md`).
 """
 
 from __future__ import annotations
@@ -24,6 +30,8 @@ import sys
 import time
 from pathlib import Path
 from typing import Any
+
+import cv2
 
 HERE = Path(__file__).resolve()
 sys.path.insert(0, str(HERE.parents[1] / "2026-12-23"))
@@ -56,9 +64,37 @@ def damage(src: Path, dst: Path, kind: str) -> None:
         raise ValueError(kind)
 
 
+def rename(folder: Path, naming: str, fps: float) -> None:
+    """Give a damaged folder's frames names without gaps (`unnumbered`), or make them a video."""
+    fs = frames(folder)
+    if naming == "unnumbered":
+        for j, f in enumerate(fs):
+            f.rename(folder / f"x{j:05d}{f.suffix}")
+    elif naming == "mp4":
+        first = cv2.imread(str(fs[0]), cv2.IMREAD_GRAYSCALE)
+        h, w = first.shape
+        out = cv2.VideoWriter(
+            str(folder / "footage.mp4"), cv2.VideoWriter_fourcc(*"mp4v"), fps, (w, h)
+        )
+        if not out.isOpened():
+            raise OSError("cannot open an mp4 writer")
+        for f in fs:
+            out.write(cv2.cvtColor(cv2.imread(str(f), cv2.IMREAD_GRAYSCALE), cv2.COLOR_GRAY2BGR))
+            f.unlink()
+        out.release()
+    elif naming != "numbered":
+        raise ValueError(naming)
+
+
 def main() -> None:
-    seed0, n = int(sys.argv[1]), int(sys.argv[2])
-    root = Path(sys.argv[3]) if len(sys.argv) > 3 else Path("dropped_films")
+    args = sys.argv[1:]
+    naming = "numbered"
+    if "--naming" in args:
+        k = args.index("--naming")
+        naming = args[k + 1]
+        del args[k : k + 2]
+    seed0, n = int(args[0]), int(args[1])
+    root = Path(args[2]) if len(args) > 2 else Path("dropped_films")
     for seed in range(seed0, seed0 + n):
         c, _auto, drawn = S.easy_case(seed)
         base = root / f"f{seed}"
@@ -67,6 +103,8 @@ def main() -> None:
             row: dict[str, Any] = dict(seed=seed, variant=kind, frames=c.n_frames, **drawn)
             folder = root / f"f{seed}_{kind}"
             damage(base, folder, kind)
+            rename(folder, naming, c.fps)
+            row["naming"] = naming
             t0 = time.time()
             try:
                 row.update(S.read(folder, truth, auto=False))
@@ -75,6 +113,7 @@ def main() -> None:
             row["t"] = time.time() - t0
             keep = (
                 "seed",
+                "naming",
                 "variant",
                 "kind",
                 "frames",
