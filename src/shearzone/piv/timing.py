@@ -34,7 +34,7 @@ from .accumulate import RingAccumulator
 __all__ = ["MIN_SEPARATION", "MIN_SHIFT_PX", "OUT_OF_STEP_Z", "TimingCheck", "check_timing"]
 
 #: Least motion (px per frame at the ring's radius) for a ring to be asked.
-MIN_SHIFT_PX = 0.01
+MIN_SHIFT_PX = 0.05
 #: Least median margin of a ring's pairs, in robust scatters of the margin, for it to be asked.
 MIN_SEPARATION = 3.0
 #: How far below the median margin (in robust scatters) a pair must lie to read another time.
