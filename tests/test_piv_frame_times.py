@@ -128,131 +128,13 @@ def test_frames_missing_from_the_numbering_are_measured_in_time(film: Path, tmp_
     assert _beyond_3_sigma(ds, cut) <= 0.05
 
 
-def test_a_whole_film_is_on_time(film: Path) -> None:
-    """No frame of a whole film is read off its time (the rings that move are asked)."""
-    ds = run_piv(film, progress=False)
-    assert ds.attrs["timing_check_rings"] >= 2
-    assert ds.attrs["frames_retimed"] == 0 and ds.attrs["frames_off_time"] == 0
-
-
-def _renamed(src: Path, dst: Path) -> list[Path]:
-    """The frames of `src` copied to `dst` as x00000.png, ...: names that hide any gap."""
-    dst.mkdir()
-    shutil.copy(src / "experiment.toml", dst)
-    shutil.copy(src / "truth.nc", dst)
-    frames = sorted(src.glob("frame_*.png"))
-    for j, f in enumerate(frames):
-        shutil.copy(f, dst / f"x{j:05d}.png")
-    return sorted(dst.glob("x*.png"))
-
-
-def _timing_warnings(said) -> list[str]:
-    return [str(w.message) for w in said if "not evenly spaced in time" in str(w.message)]
-
-
-def test_a_lost_frame_the_names_hide_is_read_from_the_motion(film: Path, tmp_path: Path) -> None:
-    """Frames 12, 24 and 25 deleted and the rest renamed without a gap (as in a video): the
-    motion between the frames beside each gap reads two or three frames' worth, and the film
-    is measured again with every frame at that time: as honest as the whole film. Read as
-    consecutive, 43 % of rings were beyond 3 sigma (be720ce)."""
-    cut = tmp_path / "cut"
-    shutil.copytree(film, cut)
-    names = sorted(cut.glob("frame_*.png"))
-    for k in (12, 24, 25):
-        names[k].unlink()
-    hidden = tmp_path / "hidden"
-    _renamed(cut, hidden)
-    with warnings.catch_warnings(record=True) as said:
-        warnings.simplefilter("always")
-        ds = run_piv(hidden, progress=False)
-    timing = _timing_warnings(said)
-    assert len(timing) == 1 and "from x00011.png to x00012.png" in timing[0]
-    assert "measured again" in timing[0]
-    assert ds.attrs["frames_missing"] == 3  # the gaps, as read from the motion
-    assert ds.attrs["frames_retimed"] == 45 - 12
-    assert ds.attrs["frames_off_time"] == 0
-    assert _beyond_3_sigma(ds, hidden) <= 0.05
-
-
-def test_a_stalled_camera_is_read_from_the_motion(film: Path, tmp_path: Path) -> None:
-    """A copy of frame 20 inserted after it, every later frame renumbered (a camera that
-    stalled: the frames after it are a frame late). The copy did not move, and the next frame
-    moved one frame's worth: the copy is left out, and the film reads as the whole one."""
-    stall = tmp_path / "stall"
-    stall.mkdir()
-    shutil.copy(film / "experiment.toml", stall)
-    shutil.copy(film / "truth.nc", stall)
-    frames = sorted(film.glob("frame_*.png"))
-    order = [*frames[:21], frames[20], *frames[21:]]
-    for j, f in enumerate(order):
-        shutil.copy(f, stall / f"frame_{j:06d}.png")
-    with warnings.catch_warnings(record=True) as said:
-        warnings.simplefilter("always")
-        ds = run_piv(stall, progress=False)
-    timing = _timing_warnings(said)
-    assert len(timing) == 1 and "moved 0 frames' worth" in timing[0]
-    assert ds.attrs["frames_repeated"] == 1
-    assert ds.attrs["n_frames"] == 48 and ds.attrs["frames_missing"] == 0
-    assert _beyond_3_sigma(ds, stall) <= 0.05
-
-
-def test_a_lost_frame_in_a_video(film: Path, tmp_path: Path) -> None:
-    """The same in an mp4 video (a frame left out when it was written)."""
-    frames = sorted(film.glob("frame_*.png"))
-    del frames[30]
-    vid = tmp_path / "vid"
-    vid.mkdir()
-    shutil.copy(film / "experiment.toml", vid)
-    first = cv2.imread(str(frames[0]), cv2.IMREAD_GRAYSCALE)
-    out = cv2.VideoWriter(
-        str(vid / "film.mp4"), cv2.VideoWriter_fourcc(*"mp4v"), 30.0, first.shape[::-1]
-    )
-    if not out.isOpened():
-        pytest.skip("no mp4 writer in this OpenCV")
-    for f in frames:
-        out.write(cv2.cvtColor(cv2.imread(str(f), cv2.IMREAD_GRAYSCALE), cv2.COLOR_GRAY2BGR))
-    out.release()
-    with warnings.catch_warnings(record=True) as said:
-        warnings.simplefilter("always")
-        ds = run_piv(vid / "film.mp4", progress=False)
-    timing = _timing_warnings(said)
-    assert len(timing) == 1 and "film.mp4#29 to film.mp4#30" in timing[0]
-    assert ds.attrs["frames_missing"] == 1
-    assert _beyond_3_sigma(ds, film) <= 0.05
-
-
 def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:
-    """A frame overwritten by the one before it (a camera's repeat in place of a lost frame):
-    the copy did not move, and the next frame moved two frames' worth; the copy is left out
-    (a frame missing in time)."""
+    """A frame overwritten by the one before it (a camera's repeat) is said, in one warning."""
     rep = tmp_path / "repeat"
     shutil.copytree(film, rep)
     names = sorted(rep.glob("frame_*.png"))
     shutil.copy(names[20], names[21])
-    with warnings.catch_warnings(record=True) as said:
-        warnings.simplefilter("always")
+    with pytest.warns(UserWarning, match=r"1 frame\(s\) repeat .*frame_000021\.png"):
         ds = run_piv(rep, progress=False)
-    timing = _timing_warnings(said)
-    assert len(timing) == 1 and "from frame_000020.png to frame_000021.png" in timing[0]
     assert ds.attrs["frames_repeated"] == 1
-    assert ds.attrs["frames_missing"] == 1 and ds.attrs["n_frames"] == 47
-    assert _beyond_3_sigma(ds, rep) <= 0.05
-
-
-def test_a_repeat_the_motion_cannot_read_is_reported(tmp_path: Path) -> None:
-    """Where nothing moves enough to read the timing (a still surface), an exact repeat is
-    reported, in one warning."""
-    still = tmp_path / "still"
-    synthesize(
-        still,
-        ErfProfile(R_s_mm=60.0, delta_mm=8.0, amplitude=0.0),
-        camera=Camera(size_px=(400, 400)),
-        n_frames=30,
-        seed=6,
-    )
-    names = sorted(still.glob("frame_*.png"))
-    shutil.copy(names[10], names[11])
-    with pytest.warns(UserWarning, match=r"1 frame\(s\) repeat .*frame_000011\.png"):
-        ds = run_piv(still, progress=False)
-    assert ds.attrs["frames_repeated"] == 1
-    assert ds.attrs["timing_check_rings"] < 2
+    assert ds.attrs["frames_missing"] == 0

@@ -13,7 +13,7 @@ the first frame of a future pair are kept, so memory does not grow with the vide
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -253,12 +253,6 @@ class RingAccumulator:
     repeats : tuple of int
         Frames (indices) whose ring spectra are exactly those of the frame before them: a
         frame the camera repeated (the cell's image bit for bit the same).
-    probe_rings : tuple of int
-        Rings whose cross-spectrum is kept for every pair of consecutive frames (``probe_rings``
-        of :func:`accumulate_rings`).
-    pair_cross : ndarray of complex64, shape (n_frames - 1, sum of n_k over probe_rings)
-        Row-summed ``conj(A) B`` of frames ``(i - 1, i)`` for each probe ring (flat, ring after
-        ring): each pair's own correlation, for :mod:`~shearzone.piv.timing`.
     """
 
     grid: RingGrid
@@ -269,8 +263,6 @@ class RingAccumulator:
     power: np.ndarray
     n_frames: int
     repeats: tuple[int, ...] = ()
-    probe_rings: tuple[int, ...] = ()
-    pair_cross: np.ndarray | None = None
 
 
 def accumulate_rings(
@@ -283,7 +275,6 @@ def accumulate_rings(
     spectra: bool = False,
     odd_rows: bool = True,
     times: np.ndarray | None = None,
-    probe_rings: Sequence[int] = (),
 ) -> RingAccumulator:
     """Accumulate the ensemble ring cross-spectra of a frame sequence (one pass, lazily).
 
@@ -310,9 +301,6 @@ def accumulate_rings(
         :attr:`~shearzone.piv.frames.FrameSequence.times`). Lags and pairs are in time: a pair
         whose earlier frame is missing (a gap in the times) is not formed. Default:
         consecutive.
-    probe_rings : sequence of int
-        Rings whose row-summed cross-spectrum is also kept for each pair of consecutive frames
-        (``pair_cross``): a few, for the timing check (:mod:`~shearzone.piv.timing`).
 
     Returns
     -------
@@ -377,19 +365,6 @@ def accumulate_rings(
     work = np.empty(grid.map_x.shape, dtype=np.float32)
     repeats: list[int] = []
     probe = max(1, grid.n_spec // PROBE)
-    # the probe rings' rows in the spectra (contiguous per ring), and each ring's place in
-    # pair_cross
-    probe_rings = tuple(int(r) for r in probe_rings)
-    spans = [
-        (
-            int(grid.spec_offset[grid.row_start[r]]),
-            int(grid.row_start[r + 1] - grid.row_start[r]),
-            int(grid.n_k[r]),
-        )
-        for r in probe_rings
-    ]
-    pair_cross = np.zeros((max(n_frames - 1, 0), sum(nk for _, _, nk in spans)), np.complex64)
-    before = None
     i = -1
     for i, frame in enumerate(frames):
         if i >= n_frames:
@@ -408,13 +383,6 @@ def accumulate_rings(
         if prev is not None and np.array_equal(store[sb, ::probe], store[prev, ::probe]):
             if np.array_equal(store[sb], store[prev]):
                 repeats.append(i)
-        if spans:
-            now = [store[sb, o : o + nr * nk].reshape(nr, nk) for o, nr, nk in spans]
-            if before is not None:
-                pair_cross[i - 1] = np.concatenate(
-                    [(np.conj(a) * b).sum(axis=0) for a, b in zip(before, now, strict=True)]
-                )
-            before = [x.copy() for x in now]
         slots, targets = [], []
         for li, (lag, step, npl) in enumerate(sched):
             tp = t - lag
@@ -445,6 +413,4 @@ def accumulate_rings(
         power=power / n_frames,
         n_frames=n_frames,
         repeats=tuple(repeats),
-        probe_rings=probe_rings,
-        pair_cross=pair_cross if spans else None,
     )
