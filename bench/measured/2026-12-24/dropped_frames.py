@@ -19,7 +19,9 @@ valid rings beyond 3 sigma, omega0's z, warnings) or the refusal.
 that the names say nothing of a gap (as in a video); ``--naming mp4``: the damaged frames
 written as one mp4v video (`footage.mp4`, the renderer's fps), read as a video. Run 2026-12-24
 on seeds 12200-12205 (main 0e700f1, the probe) and 12210-12223 (87b222a and be720ce), numbered;
-on 12230-12245 in all three namings (the frame-timing change, `frame_timing_criteria.md`).
+for the frame-timing change (branch `frame-timing`, `frame_timing_criteria.md`) on 12230-12235
+(numbered and unnumbered) and 12260-12268 (all three namings), each run stopped once a
+criterion had failed.
 """
 
 from __future__ import annotations
