@@ -62,7 +62,13 @@ def option_sets() -> dict[str, tuple[Opt, ...]]:
     frames = (
         Opt(run_piv, "frame_start", flag="--start", help="first frame (index)."),
         Opt(run_piv, "frame_stop", flag="--stop", help="stop before this frame index."),
-        Opt(run_piv, "frame_step", flag="--step", help="use every STEP-th frame.", metavar="STEP"),
+        Opt(
+            run_piv,
+            "frame_step",
+            flag="--step",
+            help="use every STEP-th frame (in time: a numbered folder's missing frames count).",
+            metavar="STEP",
+        ),
     )
     return {"experiment": experiment, "method": method, "frames": frames, "all": options}
 
