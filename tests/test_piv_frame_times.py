@@ -34,6 +34,9 @@ def _write(folder: Path, names: list[str]) -> None:
     [
         (["frame_000001.png", "frame_000002.png", "frame_000004.png"], [1, 2, 4]),
         (["cam2_7.tif", "cam2_8.tif", "cam2_10.tif"], [7, 8, 10]),  # the last digit run
+        # camera software that writes a time before the counter (and a suffix's case)
+        (["B__20261224_101500123_0001.tiff", "B__20261224_101500156_0002.TIFF"], [1, 2]),
+        (["f1_ch1.png", "f2_ch1.png"], None),  # the last run does not count: no times
         (["a1.png", "a2.png", "b3.png"], None),  # not one pattern: no times in the names
         (["x1.png", "x01.png"], None),  # one number twice
         (["first.png", "second.png"], None),

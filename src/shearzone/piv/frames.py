@@ -43,13 +43,12 @@ def _natural_key(name: str) -> list[object]:
     return [int(tok) if tok.isdigit() else tok.lower() for tok in re.split(r"(\d+)", name)]
 
 
-#: A name that holds a frame number: any text, the number (the name's last run of digits), then
-#: text without digits (the suffix).
-_NUMBERED = re.compile(r"^(.*?)(\d+)(\D*)$")
+#: A name's runs of digits and the text between them.
+_DIGITS = re.compile(r"(\d+)")
 
 
 def frame_numbers(names: Sequence[str]) -> np.ndarray | None:
-    """The frame number in each name, when every name is the same text around one number.
+    """The frame number in each name, when every name is the same text around its numbers.
 
     Parameters
     ----------
@@ -59,17 +58,19 @@ def frame_numbers(names: Sequence[str]) -> np.ndarray | None:
     Returns
     -------
     ndarray of int64, or None
-        The number of each name (its last run of digits: ``frame000123.png`` is 123), when all
-        names share the text before and after it and no two share a number; otherwise None (the
-        names say nothing of time, and the frames are taken as consecutive).
+        The number of each name, its last run of digits (``frame000123.png`` is 123;
+        ``cam__20261224_101500123_0042.tiff``, as camera software writes a time before the
+        counter, is 42), when all names have the same text between their runs of digits (the
+        case of the suffix aside), the same count of runs, and increasing last runs; otherwise
+        None (the names say nothing of time, and the frames are taken as consecutive).
     """
-    parts = [_NUMBERED.match(n) for n in names]
-    if not parts or any(m is None for m in parts):
+    parts = [_DIGITS.split(n) for n in names]
+    if not parts or len(parts[0]) < 3:
         return None
-    head = {(m.group(1), m.group(3).lower()) for m in parts if m is not None}
-    if len(head) != 1:
+    text = [[*p[0:-1:2], p[-1].lower()] for p in parts]  # the suffix's case aside
+    if any(len(p) != len(parts[0]) for p in parts) or any(t != text[0] for t in text):
         return None
-    nums = np.array([int(m.group(2)) for m in parts if m is not None], dtype=np.int64)
+    nums = np.array([int(p[-2]) for p in parts], dtype=np.int64)
     if np.any(np.diff(nums) <= 0):
         return None
     return nums
