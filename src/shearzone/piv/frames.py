@@ -39,12 +39,12 @@ __all__ = [
 ]
 
 
-def _natural_key(name: str) -> list[object]:
-    return [int(tok) if tok.isdigit() else tok.lower() for tok in re.split(r"(\d+)", name)]
-
-
-#: A name's runs of digits and the text between them.
+#: A name's runs of digits and the text between them (natural order, frame numbers).
 _DIGITS = re.compile(r"(\d+)")
+
+
+def _natural_key(name: str) -> list[object]:
+    return [int(tok) if tok.isdigit() else tok.lower() for tok in _DIGITS.split(name)]
 
 
 def frame_numbers(names: Sequence[str]) -> np.ndarray | None:
@@ -205,8 +205,6 @@ class FrameSequence:
         frame number; in a numbered folder, the number's offset from the first selected frame
         over `step` (and over the numbers' common step, for a folder numbered 0, 10, 20, ...):
         a gap in the numbering is a frame missing in time.
-    n_missing : int
-        Frames missing in time within the selection (``times[-1] + 1 - n``).
     numbering_note : str
         Empty; or why a numbered folder's numbers were not taken as times (they skip more than
         the frames there are: timestamps, say), and the frames were taken as consecutive.
@@ -265,7 +263,6 @@ class FrameSequence:
             raise FrameError(f"{self.source}: the frame range selects no frame")
         self.times: np.ndarray = times
         self.times.flags.writeable = False
-        self.n_missing = int(times[-1]) + 1 - len(times)
         self.step = step
         first = self._read_raw(0)
         self.shape: tuple[int, int] = (int(first.shape[0]), int(first.shape[1]))
@@ -287,6 +284,11 @@ class FrameSequence:
 
     def __len__(self) -> int:
         return len(self._indices)
+
+    @property
+    def n_missing(self) -> int:
+        """Frames missing in time within the selection (``times[-1] + 1 - n``)."""
+        return int(self.times[-1]) + 1 - len(self.times)
 
     def _read_raw(self, i: int) -> np.ndarray:
         if self._video:
@@ -579,22 +581,21 @@ def _select_in_time(
     """
     nums = frame_numbers([p.name for p in files])
     sel = files[start:stop]
-    if nums is not None and len(nums) > 1:
+    note = ""
+    if nums is not None and len(sel) > 1:
         unit = int(np.gcd.reduce(np.diff(nums)))
-        off = (nums[start:stop] - (nums[start:stop][:1] if len(sel) else 0)) // unit
-        span = int(off[-1]) + 1 if len(off) else 0
-        if span > 2 * len(off):
-            note = (
-                f"the numbers in the frame names skip more frames than there are ({len(off)} "
-                f"frames numbered over {span} steps of {unit}): not taken as frame numbers, the "
-                "frames are taken as consecutive, in name order"
-            )
-            kept = sel[::step]
-            return kept, np.arange(len(kept), dtype=np.int64), note
-        keep = np.flatnonzero(off % step == 0)
-        return [sel[i] for i in keep], (off[keep] // step).astype(np.int64), ""
+        off = (nums[start:stop] - nums[start:stop][0]) // unit
+        span = int(off[-1]) + 1
+        if span <= 2 * len(off):
+            keep = np.flatnonzero(off % step == 0)
+            return [sel[i] for i in keep], (off[keep] // step).astype(np.int64), ""
+        note = (
+            f"the numbers in the frame names skip more frames than there are ({len(off)} "
+            f"frames numbered over {span} steps of {unit}): not taken as frame numbers, the "
+            "frames are taken as consecutive, in name order"
+        )
     kept = sel[::step]
-    return kept, np.arange(len(kept), dtype=np.int64), ""
+    return kept, np.arange(len(kept), dtype=np.int64), note
 
 
 def frames_at(frames: Any, indices: Iterable[int]) -> list[np.ndarray]:
