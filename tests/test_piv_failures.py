@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import xarray as xr
-from test_piv_helpers import ring_truth
+from test_piv_helpers import beyond_3_sigma, ring_z
 
 from shearzone.data_synthetic import Camera, ErfProfile, Scene, synthesize
 from shearzone.errors import CalibrationError, FrameError, MeasurementError
@@ -33,19 +33,6 @@ def _footage(tmp: Path, name: str, **kw) -> Path:
     out = tmp / name
     synthesize(out, kw.pop("profile", ROUGH), camera=kw.pop("camera", CAM), **kw)
     return out
-
-
-def _z(ds: xr.Dataset, folder: Path) -> tuple[np.ndarray, np.ndarray]:
-    """Valid mask and (measured - true) / stated error per ring."""
-    truth = xr.open_dataset(folder / "truth.nc")
-    om = abs(ds.attrs["omega_drive"])
-    z = (ds.omega_norm.values - ring_truth(ds, truth)) / (ds.omega_err.values / om)
-    return ds.valid.values == 1, z
-
-
-def _beyond_3_sigma(ds, folder) -> float:
-    ok, z = _z(ds, folder)
-    return float(np.mean(np.abs(z[ok]) > 3))
 
 
 def _quiet_run(folder, **kw):
@@ -97,7 +84,7 @@ def test_fast_motion_does_not_alias(tmp_path: Path) -> None:
     with errors of 1e-4 (z of -640); the answer must come from the lags that agree."""
     f = _footage(tmp_path, "fast", n_frames=40, scene=Scene(omega_drive=13.5), seed=1)
     ds = _quiet_run(f)
-    ok, z = _z(ds, f)
+    ok, z = ring_z(ds, f)
     core = (ds.r.values > 5) & (ds.r.values < 45)
     assert ok[core].mean() > 0.9  # measured 1.0
     assert np.mean(np.abs(z[ok]) > 3) <= 0.05  # measured 0
@@ -111,7 +98,7 @@ def test_search_range_boundary(tmp_path: Path, omega: float, inside: bool) -> No
     Omega < 23.6 rad/s at 30 fps): 20 rad/s inside, 27 rad/s outside, where it must be flagged."""
     f = _footage(tmp_path, "f", n_frames=20, scene=Scene(omega_drive=omega), seed=1)
     ds = _quiet_run(f)
-    ok, z = _z(ds, f)
+    ok, z = ring_z(ds, f)
     core = (ds.r.values > 5) & (ds.r.values < 45)
     if inside:
         assert ok[core].mean() > 0.9  # measured 1.0
@@ -138,7 +125,7 @@ def test_far_beyond_the_search_range_the_slow_tail_is_honest(tmp_path: Path, see
         center_px=(float(truth.center_px_x), float(truth.center_px_y)),
         mm_per_px=float(truth.mm_per_px),
     )
-    ok, z = _z(ds, f)
+    ok, z = ring_z(ds, f)
     assert ok[ds.r.values < 70].sum() == 0  # beyond the search range: flagged, not measured
     assert ok.sum() >= 10  # the tail is measured (19 valid rings)
     assert np.mean(np.abs(z[ok]) > 3) <= 0.05
@@ -212,7 +199,7 @@ def test_given_axis_is_checked(ordered: Path, offset_px: float) -> None:
         assert np.hypot(ds.attrs["center_px_x"] - cx, ds.attrs["center_px_y"] - cy) < 0.5
     else:
         assert moved < 0.6
-    assert _beyond_3_sigma(ds, ordered) <= 0.05
+    assert beyond_3_sigma(ds, ordered) <= 0.05
 
 
 # --- the calibration's uncertainty in omega_err ---------------------------------------------
@@ -324,4 +311,4 @@ def test_given_scale_is_checked_against_the_wall(ordered: Path, off: float) -> N
     else:
         assert not said
         assert ds.attrs["calibration_scale_rel_err"] == 0.0
-    assert _beyond_3_sigma(ds, ordered) <= 0.05
+    assert beyond_3_sigma(ds, ordered) <= 0.05

@@ -15,8 +15,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 import pytest
-import xarray as xr
-from test_piv_helpers import ring_truth
+from test_piv_helpers import beyond_3_sigma
 
 from shearzone.data_synthetic import Camera, ErfProfile, synthesize
 from shearzone.piv import FrameSequence, run_piv
@@ -103,14 +102,6 @@ def film(tmp_path_factory) -> Path:
     return out
 
 
-def _beyond_3_sigma(ds: xr.Dataset, folder: Path) -> float:
-    truth = xr.open_dataset(folder / "truth.nc")
-    om = abs(ds.attrs["omega_drive"])
-    z = (ds.omega_norm.values - ring_truth(ds, truth)) / (ds.omega_err.values / om)
-    ok = ds.valid.values == 1
-    return float(np.mean(np.abs(z[ok]) > 3))
-
-
 def test_frames_missing_from_the_numbering_are_measured_in_time(film: Path, tmp_path: Path) -> None:
     """Three frames deleted: read as consecutive, the frames after each gap are late; measured
     at their numbers' times, every ring is as honest as in the whole film (at most 5 % beyond
@@ -128,7 +119,7 @@ def test_frames_missing_from_the_numbering_are_measured_in_time(film: Path, tmp_
     assert ds.attrs["frames_missing"] == 3
     assert ds.attrs["n_frames"] == 45
     assert int(ds.valid.sum()) >= 0.8 * ds.sizes["r"]
-    assert _beyond_3_sigma(ds, cut) <= 0.05
+    assert beyond_3_sigma(ds, cut) <= 0.05
 
 
 def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:

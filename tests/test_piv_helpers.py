@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import xarray as xr
 
@@ -15,6 +17,20 @@ def ring_truth(ds: xr.Dataset, truth: xr.Dataset) -> np.ndarray:
         m = (rt >= a) & (rt <= b)
         out.append(np.sum(wt[m] * rt[m]) / np.sum(rt[m]) if m.sum() > 1 else np.interp(a, rt, wt))
     return np.array(out)
+
+
+def ring_z(ds: xr.Dataset, folder: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Valid mask and (measured - true) / stated error per ring, against `folder`/truth.nc."""
+    truth = xr.open_dataset(folder / "truth.nc")
+    om = abs(ds.attrs["omega_drive"])
+    z = (ds.omega_norm.values - ring_truth(ds, truth)) / (ds.omega_err.values / om)
+    return ds.valid.values == 1, z
+
+
+def beyond_3_sigma(ds: xr.Dataset, folder: Path) -> float:
+    """The share of valid rings whose error exceeds 3 stated sigma."""
+    ok, z = ring_z(ds, folder)
+    return float(np.mean(np.abs(z[ok]) > 3))
 
 
 def evaluate(ds: xr.Dataset, truth: xr.Dataset, lo: float = 5.0, hi: float = 95.0) -> dict:
