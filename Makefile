@@ -20,7 +20,8 @@ lint: $(STAMP)
 
 # the suites run on every core (pytest-xdist); NPROC=1 runs them in one process.
 # make test: ruff and every test not marked slow (1.5-4 minutes here: 3m12-3m47 in the
-# fresh-clone runs of 2026-12-24); make test-slow: the tests marked slow (over about 5 s each); make test-all: both. CI runs make test, then test-slow.
+# fresh-clone runs of 2026-12-24); make test-slow: the tests marked slow (over about 5 s
+# each); make test-all: both. CI runs make test, then test-slow.
 NPROC ?= auto
 
 test: $(STAMP) lint
