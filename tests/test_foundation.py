@@ -74,6 +74,24 @@ def test_numpy_numbers_are_numbers_and_stored_as_floats():
         Experiment(fps=np.True_)
 
 
+def test_arrays_of_numbers_are_numbers():
+    # truth.nc holds the scale as a 0-d variable, and an axis computed with NumPy is an array:
+    # both are what they hold; an array of the wrong shape, or of booleans, is still refused
+    truth = xr.Dataset({"mm_per_px": 0.22, "center": ("xy", [499.5, 500.25])})
+    exp = Experiment(mm_per_px=truth.mm_per_px, center_px=truth.center.values, fps=np.array(30))
+    assert exp.mm_per_px == 0.22 and type(exp.mm_per_px) is float
+    assert exp.center_px == (499.5, 500.25) and all(type(v) is float for v in exp.center_px)
+    assert exp.fps == 30.0 and type(exp.fps) is float
+    assert Experiment(center_px=truth.center).center_px == (499.5, 500.25)
+    assert Experiment(center_px=[truth.center[0], truth.center[1]]).center_px == (499.5, 500.25)
+    with pytest.raises(InputError, match="mm_per_px must be a positive number"):
+        Experiment(mm_per_px=np.array([0.2, 0.3]))
+    with pytest.raises(InputError, match="fps must be a positive number"):
+        Experiment(fps=np.array(True))
+    with pytest.raises(InputError, match="center_px must be two numbers"):
+        Experiment(center_px=np.array([1.0, 2.0, 3.0]))
+
+
 def test_overrides_beat_file():
     exp = merge_overrides(Experiment(fps=30.0), fps=60.0, omega_drive=None)
     assert exp.fps == 60.0 and exp.omega_drive is None

@@ -61,6 +61,15 @@ class Experiment:
     mm_per_px: float | None = None
 
     def __post_init__(self) -> None:
+        # a 0-d array (a NumPy array, or an xarray variable read from truth.nc) is its number,
+        # and an array of two numbers is an axis: unwrapped before they are checked
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "center_px":
+                object.__setattr__(self, f.name, _as_pair(value))
+            else:
+                object.__setattr__(self, f.name, _as_scalar(value))
+
         def positive(name: str, value: float | None, *, optional: bool) -> None:
             if value is None:
                 if not optional:
@@ -113,6 +122,33 @@ def _is_number(value: object) -> bool:
     """A real number (int, float or a NumPy scalar such as float32), not a bool (TOML ``true``
     is no frame rate)."""
     return isinstance(value, numbers.Real) and not isinstance(value, bool | np.bool_)
+
+
+def _numeric_array(value: object) -> np.ndarray | None:
+    """`value` as a NumPy array when it is an array of real numbers (not bools), else None."""
+    if not hasattr(value, "__array__") or isinstance(value, str | bytes):
+        return None
+    arr = np.asarray(value)
+    return arr if arr.dtype.kind in "iuf" else None
+
+
+def _as_scalar(value: object) -> object:
+    """A 0-d numeric array as its Python number; anything else unchanged (checked later)."""
+    if _is_number(value):
+        return value
+    arr = _numeric_array(value)
+    return arr.item() if arr is not None and arr.ndim == 0 else value
+
+
+def _as_pair(value: object) -> object:
+    """An array of two real numbers as a tuple of floats, a list or tuple with its 0-d arrays
+    unwrapped; anything else unchanged."""
+    if isinstance(value, list | tuple):
+        return tuple(_as_scalar(v) for v in value)
+    arr = _numeric_array(value)
+    if arr is not None and arr.shape == (2,):
+        return (float(arr[0]), float(arr[1]))
+    return value
 
 
 _FIELDS = {f.name for f in dataclasses.fields(Experiment)}
