@@ -112,3 +112,35 @@ def test_batch_on_a_local_dask_cluster(folders, tmp_path):
     direct = run_piv(good[0], progress=False)
     with xr.open_dataset(out / "run0.nc") as ds:
         np.testing.assert_array_equal(ds.omega_norm.values, direct.omega_norm.values)
+
+
+def test_runs_in_threads_of_one_process_keep_their_own_warnings(monkeypatch):
+    # a Dask worker runs tasks in threads of one process; warnings.catch_warnings is the
+    # process's, so two runs at once would record each other's warnings (or lose them)
+    import threading
+    import time
+    import warnings
+
+    import shearzone.piv
+    from shearzone.batch import _piv_task
+
+    def fake_run_piv(folder, **_):
+        warnings.warn(f"{folder} first", UserWarning, stacklevel=1)
+        time.sleep(0.05)  # the other threads' runs would start here, were they let
+        warnings.warn(f"{folder} second", UserWarning, stacklevel=1)
+        return xr.Dataset()
+
+    monkeypatch.setattr(shearzone.piv, "run_piv", fake_run_piv)
+    said = {}
+
+    def task(name):
+        said[name] = _piv_task(name, {})[1]
+
+    threads = [threading.Thread(target=task, args=(f"run{i}",)) for i in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for name, got in said.items():
+        assert got == [(UserWarning, f"{name} first"), (UserWarning, f"{name} second")]
+    assert len(said) == 4

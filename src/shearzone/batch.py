@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import os
 import sys
+import threading
 import warnings
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -93,11 +94,20 @@ def _init_worker(threads: int) -> None:
 _Said = list[tuple[type[Warning], str]]
 
 
+#: One folder's PIV at a time in a process. A Dask worker runs several tasks at once in threads
+#: of one process (``nthreads``), but what a run sets is the process's: its caught warnings
+#: (``warnings.catch_warnings`` swaps the module's filters and ``showwarning``, so runs in
+#: two threads would record each other's warnings, or lose them) and OpenCV's and numba's
+#: thread counts (:func:`~shearzone.piv.accumulate.single_threaded`). Each run uses every core
+#: by itself (its reading threads), so little is lost.
+_PIV_LOCK = threading.Lock()
+
+
 def _piv_task(folder: str, options: dict[str, Any]) -> tuple[xr.Dataset, _Said]:
     """One folder's PIV, in memory (the caller writes it), with the warnings it gave."""
     from shearzone.piv import run_piv
 
-    with warnings.catch_warnings(record=True) as caught:
+    with _PIV_LOCK, warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
         ds = run_piv(folder, output=None, progress=False, **options)
     said = list(dict.fromkeys((w.category, str(w.message)) for w in caught))
