@@ -257,3 +257,37 @@ def test_no_valid_ring_is_an_error(tmp_path: Path, rng: np.random.Generator, cap
     argv = ["piv", str(folder), "-o", str(out), "--fps", "30", "--omega-drive", "0.13"]
     argv += ["--center-px", "99.5", "99.5", "--mm-per-px", "1.0"]
     _fail(capsys, argv, out, "no ring could be measured")
+
+
+def test_runs_from_threads_wait_for_each_other(video: Path, monkeypatch) -> None:
+    # a run sets the process's OpenCV and numba thread counts and catches warnings (both
+    # process-wide): two runs in threads of one process must not overlap
+    import threading
+    import time
+
+    import shearzone.piv.run as run
+
+    inside, overlaps = [0], []
+    real_checks = run._checks
+
+    def checks(*args, **kwargs):
+        inside[0] += 1
+        overlaps.append(inside[0] > 1)
+        time.sleep(0.1)  # the other thread's run would reach its checks here, were it let
+        try:
+            return real_checks(*args, **kwargs)
+        finally:
+            inside[0] -= 1
+
+    monkeypatch.setattr(run, "_checks", checks)
+    done = []
+    threads = [
+        threading.Thread(target=lambda: done.append(run.run_piv(video, progress=False)))
+        for _ in range(2)
+    ]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert len(done) == 2 and overlaps == [False, False]
+    np.testing.assert_array_equal(done[0].omega_norm.values, done[1].omega_norm.values)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import os
+import threading
 import warnings
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -37,6 +38,8 @@ KEEP_DECODED_BYTES = 512 * 2**20
 
 _EXP_FIELDS = {f.name for f in dataclasses.fields(Experiment)}
 _PIV_FIELDS = {f.name for f in dataclasses.fields(PivParams)}
+#: One run_piv at a time in a process (see its Notes).
+_RUN_LOCK = threading.Lock()
 
 
 def _first_gap(frames: FrameSequence) -> str:
@@ -259,131 +262,140 @@ def run_piv(
     ------
     FrameError, CalibrationError, InputError
         Bad input, with a message naming the file or option.
+
+    Notes
+    -----
+    Runs called from several threads of one process wait for each other: a run sets the
+    process's OpenCV and numba thread counts and catches warnings (both process-wide), and
+    uses every core by itself.
     """
-    src = Path(frames_path)
-    if not src.exists():
-        raise InputError(f"{src}: no such frame folder or video")
-    unknown = sorted(set(overrides) - _EXP_FIELDS - _PIV_FIELDS)
-    if unknown:
-        raise InputError(f"unknown option(s): {', '.join(unknown)}")
-    if output is not None:
-        check_output_file(output, force=overwrite)
-    if experiment is not None:
-        exp = read_experiment(experiment)
-    elif src.is_dir():
-        exp = read_experiment(src)
-    else:
-        toml = src.parent / "experiment.toml"
-        exp = read_experiment(toml) if toml.exists() else Experiment()
-    exp = merge_overrides(exp, **{k: v for k, v in overrides.items() if k in _EXP_FIELDS})
-    params = PivParams().replace(**{k: v for k, v in overrides.items() if k in _PIV_FIELDS})
-    frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
-    # the checks below read about 50 frames that the measurement reads again: decoded once
-    frames.keep_decoded(KEEP_DECODED_BYTES)
-    exp = _fps_from_video(exp, src)
-    missing = [
-        f"{name} (--{name.replace('_', '-')})"
-        for name in ("fps", "omega_drive")
-        if getattr(exp, name) is None
-    ]
-    if missing:
-        raise InputError(
-            f"{src}: not given: {', '.join(missing)}; set "
-            f"{'it' if len(missing) == 1 else 'them'} in experiment.toml or as options"
-        )
-    if len(frames) < MIN_FRAMES:
-        raise InputError(
-            f"{src}: {len(frames)} frame(s) selected; at least {MIN_FRAMES} are needed "
-            "(two pairs at lag 1, one for each of the two blocks that give omega_err)"
-        )
-    if frames.numbering_note:
-        warnings.warn(f"{src}: {frames.numbering_note}", stacklevel=2)
-    if frames.n_missing:
-        warnings.warn(
-            f"{src}: {frames.n_missing} frame(s) missing from the numbering, the first after "
-            f"{_first_gap(frames)}: each frame is measured at its number's time, and no pair is "
-            "formed across a missing frame",
-            stacklevel=2,
-        )
-    cal_frames = _calibration_frames(frames)
-    cal_kw = dict(
-        cell_radius_mm=exp.cell_radius_mm,
-        center_px=exp.center_px,
-        mm_per_px=exp.mm_per_px,
-        grain_diameter_mm=exp.grain_diameter_mm,
-    )
-    pool = None
-    if exp.center_px is not None and exp.mm_per_px is not None:
-        # both given: the wall search only checks them (about 1 s at 1000 px), so it runs on
-        # the other core while the frame order and the axis are checked with the given values
-        shape = (int(cal_frames.shape[-2]), int(cal_frames.shape[-1]))
-        cal = given_calibration(shape, exp.cell_radius_mm, exp.center_px, exp.mm_per_px)
-        pool = ThreadPoolExecutor(1, thread_name_prefix="shearzone-wall-check")
-        cal_later = pool.submit(calibrate, cal_frames, **cal_kw)
-    else:
-        cal = calibrate(cal_frames, **cal_kw)
-    try:
-        # the checks' warnings wait for the wall's verdict: a refused calibration is one error,
-        # not a warning about the axis it refuses and then the error
-        with warnings.catch_warnings(record=True) as said:
-            warnings.simplefilter("always")
-            cal, centre_attrs, spectrum = _checks(frames, exp, params, cal, cal_frames)
-        if pool is not None:
-            checked = cal_later.result()  # its CalibrationError, if any, is raised here
-            cal = dataclasses.replace(
-                checked, center_px=cal.center_px, center_source=cal.center_source
+    # one run at a time in a process: a run sets what is the process's (the OpenCV and numba
+    # thread counts, single_threaded; the warnings it catches), and uses every core itself
+    with _RUN_LOCK:
+        src = Path(frames_path)
+        if not src.exists():
+            raise InputError(f"{src}: no such frame folder or video")
+        unknown = sorted(set(overrides) - _EXP_FIELDS - _PIV_FIELDS)
+        if unknown:
+            raise InputError(f"unknown option(s): {', '.join(unknown)}")
+        if output is not None:
+            check_output_file(output, force=overwrite)
+        if experiment is not None:
+            exp = read_experiment(experiment)
+        elif src.is_dir():
+            exp = read_experiment(src)
+        else:
+            toml = src.parent / "experiment.toml"
+            exp = read_experiment(toml) if toml.exists() else Experiment()
+        exp = merge_overrides(exp, **{k: v for k, v in overrides.items() if k in _EXP_FIELDS})
+        params = PivParams().replace(**{k: v for k, v in overrides.items() if k in _PIV_FIELDS})
+        frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
+        # the checks below read about 50 frames that the measurement reads again: decoded once
+        frames.keep_decoded(KEEP_DECODED_BYTES)
+        exp = _fps_from_video(exp, src)
+        missing = [
+            f"{name} (--{name.replace('_', '-')})"
+            for name in ("fps", "omega_drive")
+            if getattr(exp, name) is None
+        ]
+        if missing:
+            raise InputError(
+                f"{src}: not given: {', '.join(missing)}; set "
+                f"{'it' if len(missing) == 1 else 'them'} in experiment.toml or as options"
             )
-    finally:
-        if pool is not None:
-            pool.shutdown(wait=True, cancel_futures=True)
-    for w in said:
-        warnings.warn(w.message, stacklevel=2)
-    attrs: dict[str, Any] = {
-        "source": str(src),
-        "fill_height_mm": np.nan if exp.fill_height_mm is None else float(exp.fill_height_mm),
-        "pressure_ratio": float(exp.pressure_ratio),
-        "split_radius_mm": float(exp.split_radius_mm),
-        "grain_diameter_mm": float(exp.grain_diameter_mm),
-        "center_source": cal.center_source,
-        "scale_source": cal.scale_source,
-        "wall_radius_px": float(cal.wall_radius_px),
-        "wall_fit_rms_px": float(cal.wall_fit_rms_px),
-        "frame_start": int(frame_start),
-        "frame_stop": -1 if frame_stop is None else int(frame_stop),
-        "omega0_radius_mm": float(params.omega0_radius_mm),
-        **centre_attrs,
-    }
-    rel, rel_err = _given_scale_check(cal, exp.cell_radius_mm)
-    if np.isfinite(rel):
-        attrs.update(scale_check_rel=rel, scale_check_rel_err=rel_err)
-        if abs(rel) > 3.0 * rel_err:
+        if len(frames) < MIN_FRAMES:
+            raise InputError(
+                f"{src}: {len(frames)} frame(s) selected; at least {MIN_FRAMES} are needed "
+                "(two pairs at lag 1, one for each of the two blocks that give omega_err)"
+            )
+        if frames.numbering_note:
+            warnings.warn(f"{src}: {frames.numbering_note}", stacklevel=2)
+        if frames.n_missing:
             warnings.warn(
-                f"the given scale puts the wall seen in the image at "
-                f"{cal.wall_radius_px * cal.mm_per_px:.3f} mm, {100 * rel:+.2f} % off the cell "
-                f"radius {exp.cell_radius_mm:g} mm (its error: {100 * rel_err:.2f} %); keeping "
-                "the given scale, with that disagreement in omega_err",
+                f"{src}: {frames.n_missing} frame(s) missing from the numbering, the first "
+                f"after {_first_gap(frames)}: each frame is measured at its number's time, and "
+                "no pair is formed across a missing frame",
                 stacklevel=2,
             )
-    scale_err, axis_err = _calibration_errors(
-        cal, centre_attrs, (rel, rel_err), grain_diameter_mm=exp.grain_diameter_mm
-    )
-    attrs.update(calibration_scale_rel_err=scale_err, calibration_axis_err_px=axis_err)
-    ds = measure_profile(
-        frames,
-        fps=exp.fps,
-        omega_drive=exp.omega_drive,
-        center_px=cal.center_px,
-        mm_per_px=cal.mm_per_px,
-        cell_radius_mm=exp.cell_radius_mm,
-        grain_diameter_mm=exp.grain_diameter_mm,
-        frame_step=frame_step,
-        params=params,
-        attrs=attrs,
-        progress=progress,
-        scale_rel_err=scale_err,
-        axis_err_px=axis_err,
-        spectrum=spectrum,
-    )
-    if output is not None:
-        write_netcdf_atomic(ds, output, kind="piv")
-    return ds
+        cal_frames = _calibration_frames(frames)
+        cal_kw = dict(
+            cell_radius_mm=exp.cell_radius_mm,
+            center_px=exp.center_px,
+            mm_per_px=exp.mm_per_px,
+            grain_diameter_mm=exp.grain_diameter_mm,
+        )
+        pool = None
+        if exp.center_px is not None and exp.mm_per_px is not None:
+            # both given: the wall search only checks them (about 1 s at 1000 px), so it runs on
+            # the other core while the frame order and the axis are checked with the given values
+            shape = (int(cal_frames.shape[-2]), int(cal_frames.shape[-1]))
+            cal = given_calibration(shape, exp.cell_radius_mm, exp.center_px, exp.mm_per_px)
+            pool = ThreadPoolExecutor(1, thread_name_prefix="shearzone-wall-check")
+            cal_later = pool.submit(calibrate, cal_frames, **cal_kw)
+        else:
+            cal = calibrate(cal_frames, **cal_kw)
+        try:
+            # the checks' warnings wait for the wall's verdict: a refused calibration is one error,
+            # not a warning about the axis it refuses and then the error
+            with warnings.catch_warnings(record=True) as said:
+                warnings.simplefilter("always")
+                cal, centre_attrs, spectrum = _checks(frames, exp, params, cal, cal_frames)
+            if pool is not None:
+                checked = cal_later.result()  # its CalibrationError, if any, is raised here
+                cal = dataclasses.replace(
+                    checked, center_px=cal.center_px, center_source=cal.center_source
+                )
+        finally:
+            if pool is not None:
+                pool.shutdown(wait=True, cancel_futures=True)
+        for w in said:
+            warnings.warn(w.message, stacklevel=2)
+        attrs: dict[str, Any] = {
+            "source": str(src),
+            "fill_height_mm": np.nan if exp.fill_height_mm is None else float(exp.fill_height_mm),
+            "pressure_ratio": float(exp.pressure_ratio),
+            "split_radius_mm": float(exp.split_radius_mm),
+            "grain_diameter_mm": float(exp.grain_diameter_mm),
+            "center_source": cal.center_source,
+            "scale_source": cal.scale_source,
+            "wall_radius_px": float(cal.wall_radius_px),
+            "wall_fit_rms_px": float(cal.wall_fit_rms_px),
+            "frame_start": int(frame_start),
+            "frame_stop": -1 if frame_stop is None else int(frame_stop),
+            "omega0_radius_mm": float(params.omega0_radius_mm),
+            **centre_attrs,
+        }
+        rel, rel_err = _given_scale_check(cal, exp.cell_radius_mm)
+        if np.isfinite(rel):
+            attrs.update(scale_check_rel=rel, scale_check_rel_err=rel_err)
+            if abs(rel) > 3.0 * rel_err:
+                warnings.warn(
+                    f"the given scale puts the wall seen in the image at "
+                    f"{cal.wall_radius_px * cal.mm_per_px:.3f} mm, {100 * rel:+.2f} % off the cell "
+                    f"radius {exp.cell_radius_mm:g} mm (its error: {100 * rel_err:.2f} %); keeping "
+                    "the given scale, with that disagreement in omega_err",
+                    stacklevel=2,
+                )
+        scale_err, axis_err = _calibration_errors(
+            cal, centre_attrs, (rel, rel_err), grain_diameter_mm=exp.grain_diameter_mm
+        )
+        attrs.update(calibration_scale_rel_err=scale_err, calibration_axis_err_px=axis_err)
+        ds = measure_profile(
+            frames,
+            fps=exp.fps,
+            omega_drive=exp.omega_drive,
+            center_px=cal.center_px,
+            mm_per_px=cal.mm_per_px,
+            cell_radius_mm=exp.cell_radius_mm,
+            grain_diameter_mm=exp.grain_diameter_mm,
+            frame_step=frame_step,
+            params=params,
+            attrs=attrs,
+            progress=progress,
+            scale_rel_err=scale_err,
+            axis_err_px=axis_err,
+            spectrum=spectrum,
+        )
+        if output is not None:
+            write_netcdf_atomic(ds, output, kind="piv")
+        return ds
