@@ -16,10 +16,11 @@ import cv2
 import numpy as np
 import pytest
 from test_piv_helpers import beyond_3_sigma
+from video_gaps import lose_frames, set_durations
 
 from shearzone.data_synthetic import Camera, ErfProfile, synthesize
 from shearzone.piv import FrameSequence, run_piv
-from shearzone.piv.frames import consecutive_run, frame_numbers
+from shearzone.piv.frames import consecutive_run, frame_numbers, video_clock
 
 
 def _write(folder: Path, names: list[str]) -> None:
@@ -132,3 +133,83 @@ def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:
         ds = run_piv(rep, progress=False)
     assert ds.attrs["frames_repeated"] == 1
     assert ds.attrs["frames_missing"] == 0
+
+
+# --- videos: the container's frame times -----------------------------------------------------
+
+
+def _video(folder: Path, frames: list[Path], fps: float = 30.0) -> Path:
+    """The frames as one OpenCV mp4v video (every frame one period long)."""
+    first = cv2.imread(str(frames[0]), cv2.IMREAD_GRAYSCALE)
+    path = folder / "footage.mp4"
+    out = cv2.VideoWriter(
+        str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (first.shape[1], first.shape[0])
+    )
+    assert out.isOpened()
+    for f in frames:
+        out.write(cv2.cvtColor(cv2.imread(str(f), cv2.IMREAD_GRAYSCALE), cv2.COLOR_GRAY2BGR))
+    out.release()
+    return path
+
+
+def test_a_video_clock_with_frames_lost(tmp_path: Path) -> None:
+    """The container's frame times: a gap is frames missing; a constant rate is consecutive;
+    intervals that are not whole periods are no clock, and the frames are taken as evenly
+    spaced, with a note."""
+    _write(tmp_path, [f"f{i:02d}.png" for i in range(12)])
+    frames = sorted(tmp_path.glob("f*.png"))
+    video = _video(tmp_path, frames)
+    clock = video_clock(video)
+    assert clock.ticks.tolist() == list(range(12)) and clock.note == ""
+    assert clock.period_ms == pytest.approx(1000 / 30)
+    seq = FrameSequence(video)
+    assert seq.n_missing == 0 and seq.video_fps == 30.0  # the container's own rate
+    lose_frames(video, 15, [4, 8, 9])  # 12 frames kept of 15
+    clock = video_clock(video)
+    assert clock.ticks.tolist() == [0, 1, 2, 3, 5, 6, 7, 10, 11, 12, 13, 14]
+    seq = FrameSequence(video)
+    assert seq.times.tolist() == clock.ticks.tolist() and seq.n_missing == 3
+    # the container's mean rate (12 frames in 15 periods) is not the camera's; the clock's is
+    assert cv2.VideoCapture(str(video)).get(cv2.CAP_PROP_FPS) == pytest.approx(24.0)
+    assert seq.video_fps == pytest.approx(30.0)
+    # the step is taken in time: every second frame from index 1 (time 1): times 1, 3, 5, 7,
+    # 11, 13 (9 lost) are indices 1, 3, 4, 6, 8, 10
+    seq = FrameSequence(video, start=1, step=2)
+    assert seq.names == [f"footage.mp4#{i}" for i in (1, 3, 4, 6, 8, 10)]
+    assert seq.times.tolist() == [0, 1, 2, 3, 5, 6]
+    # a rate that changed: intervals of 1 and 1.5 periods are no regular clock
+    video = _video(tmp_path, frames)
+    set_durations(video, [1.0] * 6 + [1.5] * 6)
+    clock = video_clock(video)
+    assert clock.ticks is None and "not a regular clock" in clock.note
+    seq = FrameSequence(video)
+    assert seq.times.tolist() == list(range(12)) and "not a regular clock" in seq.clock_note
+
+
+def test_a_videos_lost_frames_are_measured_in_time(film: Path, tmp_path: Path) -> None:
+    """Three frames the camera lost, and the video's container says when the others were
+    taken (as a variable-rate camera's file does): measured in time, every ring is as honest as
+    in the whole film. Read as consecutive (the same frames at a constant rate, which shows no
+    loss), the frames after each gap are late and the rings are wrong."""
+    frames = sorted(film.glob("frame_*.png"))
+    kept = [f for k, f in enumerate(frames) if k not in (12, 24, 25)]
+    for name in ("timed", "constant"):
+        (tmp_path / name).mkdir()
+        shutil.copy(film / "experiment.toml", tmp_path / name / "experiment.toml")
+    timed = lose_frames(_video(tmp_path / "timed", kept), len(frames), [12, 24, 25])
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        ds = run_piv(timed, progress=False)
+    messages = [str(w.message) for w in said]
+    missing = [m for m in messages if "missing from the video's frame times" in m]
+    assert len(missing) == 1 and "3 frame(s)" in missing[0] and "footage.mp4#11" in missing[0]
+    assert not [m for m in messages if "the video container says" in m]  # its fps agrees
+    assert ds.attrs["frames_missing"] == 3 and ds.attrs["n_frames"] == 45
+    assert int(ds.valid.sum()) >= 0.8 * ds.sizes["r"]
+    assert beyond_3_sigma(ds, film) <= 0.05
+    constant = _video(tmp_path / "constant", kept)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ds = run_piv(constant, progress=False)
+    assert ds.attrs["frames_missing"] == 0
+    assert beyond_3_sigma(ds, film) > 0.05  # the loss a constant-rate video cannot show

@@ -15,6 +15,7 @@ import threading
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import Future, ThreadPoolExecutor
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -28,13 +29,16 @@ IMAGE_SUFFIXES = (".png", ".tif", ".tiff", ".jpg", ".jpeg", ".bmp")
 VIDEO_SUFFIXES = (".mp4", ".avi", ".mov")
 
 __all__ = [
+    "CLOCK_TOLERANCE",
     "IMAGE_SUFFIXES",
     "VIDEO_SUFFIXES",
     "FrameSequence",
+    "VideoClock",
     "consecutive_run",
     "frame_numbers",
     "list_frames",
     "to_gray",
+    "video_clock",
     "video_fps",
 ]
 
@@ -133,8 +137,107 @@ def list_frames(folder: str | os.PathLike[str]) -> list[Path]:
     return sorted(files, key=lambda p: _natural_key(p.name))
 
 
+#: A video's frame intervals are taken as whole numbers of frame periods (a regular clock,
+#: on which a longer interval is frames missing) when each is within this fraction of a period
+#: of one; the time stamps of a camera's frames jitter by much less.
+CLOCK_TOLERANCE = 0.25
+
+
+@dataclass(frozen=True)
+class VideoClock:
+    """The frame times a video's container records (:func:`video_clock`).
+
+    Attributes
+    ----------
+    times_ms : ndarray of float, shape (n,)
+        Each frame's presentation time (ms), in display order.
+    period_ms : float
+        The frame period: the median interval (ms).
+    ticks : ndarray of int64, shape (n,), or None
+        Each frame's time in periods from the first, where every interval is a whole number of
+        periods (within :data:`CLOCK_TOLERANCE`): a regular clock, on which an interval of k
+        periods means k - 1 frames missing. None where the intervals are not (a camera whose
+        frame rate changed, say).
+    note : str
+        Empty; or, where `ticks` is None, what the intervals were.
+    """
+
+    times_ms: np.ndarray
+    period_ms: float
+    ticks: np.ndarray | None
+    note: str
+
+
+def video_clock(path: str | os.PathLike[str]) -> VideoClock | None:
+    """The frame times recorded in a video's container, read without decoding, or None.
+
+    A camera or its recording software that loses frames, or stalls, leaves a gap in the times
+    of a variable-frame-rate video (as most phones, webcams and recording programs write them);
+    a video written at a constant rate (OpenCV's writer, say) has none to show. The packets
+    are read as they are stored (OpenCV's FFmpeg back end, ``CAP_PROP_FORMAT = -1``) and their
+    presentation times sorted into display order.
+
+    Parameters
+    ----------
+    path : path-like
+        A video file.
+
+    Returns
+    -------
+    VideoClock or None
+        None when the container gives no usable times (not a video, another back end, fewer
+        than two frames, times missing or repeated).
+    """
+    path = Path(path)
+    if not (path.is_file() and path.suffix.lower() in VIDEO_SUFFIXES):
+        return None
+    stamps: list[float] = []
+    try:
+        with quiet_stderr() as quiet:
+            cap = cv2.VideoCapture(str(path), cv2.CAP_FFMPEG)
+            try:
+                if cap.isOpened() and cap.set(cv2.CAP_PROP_FORMAT, -1):
+                    while cap.grab():
+                        stamps.append(float(cap.get(cv2.CAP_PROP_POS_MSEC)))
+            finally:
+                cap.release()
+            if len(stamps) < 2:
+                quiet.drop()
+    except cv2.error:
+        return None
+    t = np.sort(np.asarray(stamps, dtype=np.float64))
+    if len(t) < 2 or not np.all(np.isfinite(t)):
+        return None
+    d = np.diff(t)
+    if not np.all(d > 0):
+        return None
+    period = float(np.median(d))
+    k = np.rint(d / period)
+    if np.all(k >= 1) and np.all(np.abs(d / period - k) <= CLOCK_TOLERANCE):
+        ticks = np.concatenate(([0], np.cumsum(k))).astype(np.int64)
+        return VideoClock(t, period, ticks, "")
+    note = (
+        f"the video's frame times are not a regular clock (intervals of {d.min():.4g}-"
+        f"{d.max():.4g} ms, median {period:.4g} ms): the frames are taken as evenly spaced at "
+        "the frame rate, and omega is off where the rate changed; measure a steady part "
+        "(--start/--stop)"
+    )
+    return VideoClock(t, period, None, note)
+
+
+def _clock_fps(clock: VideoClock | None, container_fps: float | None) -> float | None:
+    """A video's frame rate: the container's, unless its clock shows frames missing, where the
+    container's rate (frames over duration) is low and the clock's period is the camera's."""
+    if clock is None or clock.ticks is None or clock.ticks[-1] + 1 == len(clock.ticks):
+        return container_fps
+    return 1000.0 / clock.period_ms
+
+
 def video_fps(path: str | os.PathLike[str]) -> float | None:
     """The frame rate (1/s) recorded in a video container, or None (not a video, or none recorded).
+
+    Where the container's frame times show frames missing (:func:`video_clock`), the rate is
+    the clock's (one over the frame period), not the container's mean over its duration.
 
     Parameters
     ----------
@@ -153,7 +256,8 @@ def video_fps(path: str | os.PathLike[str]) -> float | None:
                 quiet.drop()
     except cv2.error:
         return None
-    return fps if np.isfinite(fps) and 0 < fps < 1e6 else None
+    found = fps if np.isfinite(fps) and 0 < fps < 1e6 else None
+    return _clock_fps(video_clock(path), found)
 
 
 def grey_counts(image: np.ndarray) -> np.ndarray:
@@ -201,13 +305,22 @@ class FrameSequence:
     ----------
     times : ndarray of int64, shape (n,)
         Each selected frame's time in frames of the sequence (``step`` frames of the camera),
-        from 0. Consecutive (0, 1, 2, ...) for a video and for a folder whose names hold no
-        frame number; in a numbered folder, the number's offset from the first selected frame
-        over `step` (and over the numbers' common step, for a folder numbered 0, 10, 20, ...):
-        a gap in the numbering is a frame missing in time.
+        from 0. In a numbered folder, the number's offset from the first selected frame over
+        `step` (and over the numbers' common step, for a folder numbered 0, 10, 20, ...): a
+        gap in the numbering is a frame missing in time. In a video whose container records
+        its frames' times on a regular clock (:func:`video_clock`), the same in frame periods:
+        a longer interval is frames missing. Consecutive (0, 1, 2, ...) for a folder whose
+        names hold no frame number and for a video whose container gives no such times.
     numbering_note : str
-        Empty; or why a numbered folder's numbers were not taken as times (they skip more than
-        the frames there are: timestamps, say), and the frames were taken as consecutive.
+        Empty; or why the frame numbers (or the video's frame times) were not taken as times
+        (they skip more than the frames there are: timestamps, say), and the frames were taken
+        as consecutive.
+    clock_note : str
+        Empty; or, for a video whose frame times are not a regular clock (a frame rate that
+        changed), what they were: its frames are then taken as evenly spaced.
+    video_fps : float or None
+        A video's frame rate (1/s): the container's, or, where its frame times show frames
+        missing, one over their period. None for a folder.
     shape : (int, int)
         (rows, columns) of every frame, from the first frame.
     names : list of str
@@ -239,13 +352,23 @@ class FrameSequence:
             if not opened:
                 raise FrameError(f"{self.source}: cannot open video (damaged or not a video)")
             n = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
-            self.video_fps = float(cap.get(cv2.CAP_PROP_FPS)) or None
+            container_fps = float(cap.get(cv2.CAP_PROP_FPS)) or None
             cap.release()
             if n <= 0:
                 raise FrameError(f"{self.source}: video holds no frames")
-            self._indices = list(range(n))[start:stop:step]
-            times = np.arange(len(self._indices), dtype=np.int64)
-            self.numbering_note = ""
+            clock = video_clock(self.source)
+            self.clock_note = "" if clock is None else clock.note
+            self.video_fps = _clock_fps(clock, container_fps)
+            if clock is not None and clock.ticks is not None and len(clock.ticks) == n:
+                # the container's times are a regular clock: a gap there is a frame missing
+                idx, times, self.numbering_note = _select_numbers(
+                    clock.ticks, start, stop, step, what="the video's frame times"
+                )
+                self._indices = [int(i) for i in idx]
+            else:
+                self._indices = list(range(n))[start:stop:step]
+                times = np.arange(len(self._indices), dtype=np.int64)
+                self.numbering_note = ""
             self.files: list[Path] = []
             self.names = [f"{self.source.name}#{i}" for i in self._indices]
         else:
@@ -254,6 +377,7 @@ class FrameSequence:
                     f"{self.source}: not a frame folder or a video ({' '.join(VIDEO_SUFFIXES)})"
                 )
             self.video_fps = None
+            self.clock_note = ""
             self.files, times, self.numbering_note = _select_in_time(
                 list_frames(self.source), start, stop, step
             )
@@ -575,25 +699,44 @@ def _select_in_time(
 
     Without frame numbers in the names this is ``files[start:stop:step]``, consecutive. With
     them (:func:`frame_numbers`) a frame's time is its number's offset from the first selected
-    one, over the numbers' common step; a frame whose offset is not a multiple of `step` is
-    left out. Numbers that skip more frames than there are are not frame numbers (timestamps,
-    say): the frames are then taken as consecutive, and the note says so.
+    one, over the numbers' common step (:func:`_select_numbers`).
     """
     nums = frame_numbers([p.name for p in files])
-    sel = files[start:stop]
-    note = ""
-    if nums is not None and len(sel) > 1:
+    if nums is None:
+        kept = files[start:stop][::step]
+        return kept, np.arange(len(kept), dtype=np.int64), ""
+    idx, times, note = _select_numbers(
+        nums, start, stop, step, what="the numbers in the frame names"
+    )
+    return [files[i] for i in idx], times, note
+
+
+def _select_numbers(
+    nums: np.ndarray, start: int, stop: int | None, step: int, *, what: str
+) -> tuple[np.ndarray, np.ndarray, str]:
+    """Frames ``start:stop`` of a sequence whose frames carry increasing numbers of time, taken
+    every `step` in time: their indices, their times and a note.
+
+    A frame's time is its number's offset from the first selected one, over the numbers' common
+    step; a frame whose offset is not a multiple of `step` is left out. Numbers that skip more
+    frames than there are are not frame numbers (timestamps, say): the frames are then taken as
+    consecutive (``[start:stop:step]``), and the note says so, naming the numbers as `what`.
+    """
+    sel = np.arange(len(nums))[start:stop]
+    if len(sel) > 1:
         unit = int(np.gcd.reduce(np.diff(nums)))
-        off = (nums[start:stop] - nums[start:stop][0]) // unit
+        off = (nums[sel] - nums[sel][0]) // unit
         span = int(off[-1]) + 1
         if span <= 2 * len(off):
             keep = np.flatnonzero(off % step == 0)
-            return [sel[i] for i in keep], (off[keep] // step).astype(np.int64), ""
+            return sel[keep], (off[keep] // step).astype(np.int64), ""
         note = (
-            f"the numbers in the frame names skip more frames than there are ({len(off)} "
-            f"frames numbered over {span} steps of {unit}): not taken as frame numbers, the "
-            "frames are taken as consecutive, in name order"
+            f"{what} skip more frames than there are ({len(off)} frames numbered over "
+            f"{span} steps of {unit}): not taken as frame numbers, the frames are taken as "
+            "consecutive, in order"
         )
+    else:
+        note = ""
     kept = sel[::step]
     return kept, np.arange(len(kept), dtype=np.int64), note
 

@@ -21,7 +21,7 @@ from shearzone.experiment import Experiment, merge_overrides, read_experiment
 from ._params import PivParams
 from .calibration import Calibration, calibrate, given_calibration
 from .centre import check_center
-from .frames import FrameSequence, frames_at, video_fps
+from .frames import FrameSequence, frames_at
 from .order import check_order
 from .profile import measure_profile
 from .spectrum import texture_spectrum_or_none
@@ -129,9 +129,9 @@ def _calibration_errors(
     return float(scale), float(axis)
 
 
-def _fps_from_video(exp: Experiment, src: Path) -> Experiment:
+def _fps_from_video(exp: Experiment, src: Path, frames: FrameSequence) -> Experiment:
     """Take fps from the video container when not given; warn when the two disagree."""
-    found = video_fps(src)
+    found = frames.video_fps
     if found is None:
         return exp
     if exp.fps is None:
@@ -292,7 +292,7 @@ def run_piv(
         frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
         # the checks below read about 50 frames that the measurement reads again: decoded once
         frames.keep_decoded(KEEP_DECODED_BYTES)
-        exp = _fps_from_video(exp, src)
+        exp = _fps_from_video(exp, src, frames)
         missing = [
             f"{name} (--{name.replace('_', '-')})"
             for name in ("fps", "omega_drive")
@@ -310,11 +310,14 @@ def run_piv(
             )
         if frames.numbering_note:
             warnings.warn(f"{src}: {frames.numbering_note}", stacklevel=2)
+        if frames.clock_note:
+            warnings.warn(f"{src}: {frames.clock_note}", stacklevel=2)
         if frames.n_missing:
+            where = "video's frame times" if frames.files == [] else "numbering"
             warnings.warn(
-                f"{src}: {frames.n_missing} frame(s) missing from the numbering, the first "
-                f"after {_first_gap(frames)}: each frame is measured at its number's time, and "
-                "no pair is formed across a missing frame",
+                f"{src}: {frames.n_missing} frame(s) missing from the {where}, the first "
+                f"after {_first_gap(frames)}: each frame is measured at its time, and no pair "
+                "is formed across a missing frame",
                 stacklevel=2,
             )
         cal_frames = _calibration_frames(frames)
