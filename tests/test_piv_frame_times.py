@@ -152,38 +152,65 @@ def _video(folder: Path, frames: list[Path], fps: float = 30.0) -> Path:
     return path
 
 
+def _levels(folder: Path, levels: list[int], fps: float = 30.0) -> Path:
+    """A video of uniform 64 x 64 px frames, one grey level each (which tells them apart)."""
+    folder.mkdir(exist_ok=True)
+    path = folder / "levels.mp4"
+    out = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), fps, (64, 64))
+    assert out.isOpened()
+    for v in levels:
+        out.write(np.full((64, 64, 3), v, np.uint8))
+    out.release()
+    return path
+
+
+def _camera_frame(frame: np.ndarray) -> int:
+    """Which camera frame `frame` is: its grey level is 10 k + 10 (the codec moves it by a few
+    counts, well under the 5 that would confuse two)."""
+    return round((float(frame.mean()) - 10) / 10)
+
+
 def test_a_video_clock_with_frames_lost(tmp_path: Path) -> None:
     """The container's frame times: a gap is frames missing; a constant rate is consecutive;
     intervals that are not whole periods are no clock, and the frames are taken as evenly
     spaced, with a note."""
-    _write(tmp_path, [f"f{i:02d}.png" for i in range(12)])
-    frames = sorted(tmp_path.glob("f*.png"))
-    video = _video(tmp_path, frames)
+    n, lost = 25, [5, 11, 12, 18]
+    kept = [k for k in range(n) if k not in lost]
+    video = _levels(tmp_path, [10 * k + 10 for k in kept])
     clock = video_clock(video)
-    assert clock.ticks.tolist() == list(range(12)) and clock.note == ""
+    assert clock.ticks.tolist() == list(range(len(kept))) and clock.note == ""
     assert clock.period_ms == pytest.approx(1000 / 30)
     seq = FrameSequence(video)
     assert seq.n_missing == 0 and seq.video_fps == 30.0  # the container's own rate
-    lose_frames(video, 15, [4, 8, 9])  # 12 frames kept of 15
+    lose_frames(video, n, lost)
     clock = video_clock(video)
-    assert clock.ticks.tolist() == [0, 1, 2, 3, 5, 6, 7, 10, 11, 12, 13, 14]
+    assert clock.ticks.tolist() == kept
     seq = FrameSequence(video)
-    assert seq.times.tolist() == clock.ticks.tolist() and seq.n_missing == 3
-    # the container's mean rate (12 frames in 15 periods) is not the camera's; the clock's is
-    assert cv2.VideoCapture(str(video)).get(cv2.CAP_PROP_FPS) == pytest.approx(24.0)
+    assert seq.times.tolist() == kept and seq.n_missing == 4
+    # the container's mean rate (21 frames in 25 periods) is not the camera's; the clock's is
+    assert cv2.VideoCapture(str(video)).get(cv2.CAP_PROP_FPS) == pytest.approx(25.2)
     assert seq.video_fps == pytest.approx(30.0)
-    # the step is taken in time: every second frame from index 1 (time 1): times 1, 3, 5, 7,
-    # 11, 13 (9 lost) are indices 1, 3, 4, 6, 8, 10
-    seq = FrameSequence(video, start=1, step=2)
-    assert seq.names == [f"footage.mp4#{i}" for i in (1, 3, 4, 6, 8, 10)]
+    # OpenCV seeks a video by time (the index over the mean rate), which is not the index
+    # here: it reads other frames than asked for, and cannot reach the last ones. A frame
+    # asked for by index is the one the pass decodes in order
+    assert [_camera_frame(f) for f in seq.iter_frames(prefetch=0)] == kept
+    asked = list(range(1, len(kept)))
+    assert [_camera_frame(f) for f in seq.read_frames(asked)] == kept[1:]
+    assert [_camera_frame(seq[i]) for i in asked] == kept[1:]
+    # the step is taken in time: every second camera frame from index 4 (camera frame 4) to
+    # index 15: camera frames 4, 6, 8, 10, (12 lost), 14, 16
+    seq = FrameSequence(video, start=4, stop=16, step=2)
+    assert [_camera_frame(f) for f in seq.iter_frames(prefetch=0)] == [4, 6, 8, 10, 14, 16]
     assert seq.times.tolist() == [0, 1, 2, 3, 5, 6]
+    assert [_camera_frame(f) for f in seq.read_frames([5, 2])] == [16, 8]
     # a rate that changed: intervals of 1 and 1.5 periods are no regular clock
-    video = _video(tmp_path, frames)
+    video = _levels(tmp_path / "vfr", [10 * k + 10 for k in range(12)])
     set_durations(video, [1.0] * 6 + [1.5] * 6)
     clock = video_clock(video)
     assert clock.ticks is None and "not a regular clock" in clock.note
     seq = FrameSequence(video)
     assert seq.times.tolist() == list(range(12)) and "not a regular clock" in seq.clock_note
+    assert [_camera_frame(seq[i]) for i in (3, 9, 11)] == [3, 9, 11]
 
 
 def test_a_videos_lost_frames_are_measured_in_time(film: Path, tmp_path: Path) -> None:

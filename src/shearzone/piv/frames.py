@@ -358,6 +358,14 @@ class FrameSequence:
                 raise FrameError(f"{self.source}: video holds no frames")
             clock = video_clock(self.source)
             self.clock_note = "" if clock is None else clock.note
+            # OpenCV seeks a video by time (the index over the container's mean rate): right
+            # where every frame is one period after the one before; elsewhere (frames lost, a
+            # rate that changed) a seek lands on other frames than asked for, and frames are
+            # found by decoding from the start instead
+            self._seek_by_index = clock is None or (
+                clock.ticks is not None and int(clock.ticks[-1]) == len(clock.ticks) - 1
+            )
+            self._decoded: dict[int, np.ndarray] = {}
             self.video_fps = _clock_fps(clock, container_fps)
             if clock is not None and clock.ticks is not None and len(clock.ticks) == n:
                 # the container's times are a regular clock: a gap there is a frame missing
@@ -378,6 +386,8 @@ class FrameSequence:
                 )
             self.video_fps = None
             self.clock_note = ""
+            self._seek_by_index = True
+            self._decoded = {}
             self.files, times, self.numbering_note = _select_in_time(
                 list_frames(self.source), start, stop, step
             )
@@ -415,6 +425,9 @@ class FrameSequence:
         return int(self.times[-1]) + 1 - len(self.times)
 
     def _read_raw(self, i: int) -> np.ndarray:
+        if self._video and not self._seek_by_index:
+            got = self._decoded.pop(i, None)
+            return got if got is not None else self._decode_in_order([i])[i]
         if self._video:
             with quiet_stderr() as quiet:
                 cap = cv2.VideoCapture(str(self.source))
@@ -434,6 +447,32 @@ class FrameSequence:
         if img is None:
             raise FrameError(f"{path}: cannot read or decode this frame (corrupt or unsupported)")
         return img
+
+    def _decode_in_order(self, indices: Iterable[int]) -> dict[int, np.ndarray]:
+        """Frames `indices` of the selection, decoded from the video's start, in one pass (for
+        a video that cannot be sought by index)."""
+        want = {self._indices[i]: i for i in indices}
+        out: dict[int, np.ndarray] = {}
+        if not want:
+            return out
+        last = max(want)
+        with quiet_stderr() as quiet:
+            cap = cv2.VideoCapture(str(self.source))
+            try:
+                for pos in range(last + 1):
+                    ok = cap.grab()
+                    if ok and pos in want:
+                        ok, img = cap.retrieve()
+                        ok = ok and img is not None
+                        if ok:
+                            out[want[pos]] = img
+                    if not ok:
+                        quiet.drop()
+                        i = want.get(pos, min(want.values()))
+                        raise FrameError(f"{self.names[i]}: cannot decode this video frame")
+            finally:
+                cap.release()
+        return out
 
     def _checked(self, i: int, img: np.ndarray, counts: bool = False) -> np.ndarray:
         if img.shape[:2] != getattr(self, "shape", img.shape[:2]):
@@ -536,7 +575,16 @@ class FrameSequence:
 
         todo = [i for i in dict.fromkeys(idx) if i != 0]
         n_workers = default_workers() if workers is None else int(workers)
-        if len(todo) > 1 and n_workers > 1:
+        if self._video and not self._seek_by_index:
+            # frames found by decoding from the start: all of them in one pass
+            with self._keep_lock:
+                fresh = [i for i in todo if i not in self._kept]
+            self._decoded = self._decode_in_order(fresh)
+            try:
+                got = {i: counts(i) for i in todo}
+            finally:
+                self._decoded = {}
+        elif len(todo) > 1 and n_workers > 1:
             with ThreadPoolExecutor(n_workers, thread_name_prefix="shearzone-frame-reader") as ex:
                 got = dict(zip(todo, ex.map(counts, todo), strict=True))
         else:
@@ -546,8 +594,10 @@ class FrameSequence:
     def _iter_video(self, counts: bool = False) -> Iterator[np.ndarray]:
         cap = cv2.VideoCapture(str(self.source))
         try:
-            cap.set(cv2.CAP_PROP_POS_FRAMES, self._indices[0])
-            pos = self._indices[0]
+            pos = 0
+            if self._seek_by_index:
+                cap.set(cv2.CAP_PROP_POS_FRAMES, self._indices[0])
+                pos = self._indices[0]
             for i, want in enumerate(self._indices):
                 with quiet_stderr() as quiet:
                     while pos < want:
