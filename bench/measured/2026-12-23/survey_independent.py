@@ -121,8 +121,8 @@ def hard_case(seed: int) -> tuple[Any, bool, dict[str, Any]]:
 def read(folder: Path, truth, *, auto: bool) -> dict[str, Any]:
     """Run the PIV on one film (the axis and scale given unless `auto`) and judge it."""
     kw = {} if auto else dict(center_px=truth.center_px, mm_per_px=truth.mm_per_px)
-    video = folder / "footage.mp4"
-    src = video if video.exists() else folder
+    videos = [folder / "footage.mp4", folder / "footage.mov"]
+    src = next((v for v in videos if v.exists()), folder)
     t0 = time.time()
     with warnings.catch_warnings(record=True) as wl:
         warnings.simplefilter("always")

@@ -1,6 +1,6 @@
 """Videos whose container records a camera's lost frames: are they measured in time?
 
-    python video_times.py make SEED0 N ROOT     # render the films and write their videos
+    python video_times.py make [--codec png-mov] SEED0 N ROOT   # render, write the videos
     python video_times.py read ROOT [NCDIR]      # read every video: one JSON row per video
     python video_times.py --compare DIR_A DIR_B  # the whole films' piv.nc, two codes
 
@@ -11,6 +11,9 @@ given), written as three OpenCV mp4v videos, each with the film's `experiment.to
 - ``drop1``: the middle frame left out, and the container's frame times those of a camera
   that lost it (``tests/video_gaps.lose_frames``: the frame before it lasts two periods);
 - ``drop3``: three frames left out, at a quarter, a half and three quarters.
+
+``--codec png-mov``: the videos' images written losslessly instead (PNG images in a QuickTime
+``footage.mov``, OpenCV fourcc ``png ``), so that only the frames' times are judged.
 
 ``read``: `survey_independent.read` on each video (its numbers, warnings and refusals), and,
 with NCDIR, the whole film's piv.nc written there for ``--compare``
@@ -48,7 +51,11 @@ def lost_frames(kind: str, n: int) -> list[int]:
     return {"full": [], "drop1": [n // 2], "drop3": [n // 4, n // 2, 3 * n // 4]}[kind]
 
 
-def make(seed0: int, n: int, root: Path) -> None:
+CODECS = {"mp4v": ("footage.mp4", "mp4v"), "png-mov": ("footage.mov", "png ")}
+
+
+def make(seed0: int, n: int, root: Path, codec: str = "mp4v") -> None:
+    name, fourcc = CODECS[codec]
     for seed in range(seed0, seed0 + n):
         c, _auto, drawn = S.easy_case(seed)
         base = root / f"png{seed}"
@@ -61,8 +68,8 @@ def make(seed0: int, n: int, root: Path) -> None:
             shutil.copy(base / "experiment.toml", folder / "experiment.toml")
             first = cv2.imread(str(frames[0]), cv2.IMREAD_GRAYSCALE)
             h, w = first.shape
-            video = folder / "footage.mp4"
-            out = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*"mp4v"), c.fps, (w, h))
+            video = folder / name
+            out = cv2.VideoWriter(str(video), cv2.VideoWriter_fourcc(*fourcc), c.fps, (w, h))
             if not out.isOpened():
                 raise OSError("cannot open an mp4 writer")
             for i, f in enumerate(frames):
@@ -72,7 +79,9 @@ def make(seed0: int, n: int, root: Path) -> None:
             out.release()
             if lost:
                 lose_frames(video, len(frames), lost)
-            meta = dict(seed=seed, variant=kind, frames=len(frames), lost=lost, **drawn)
+            meta = dict(
+                seed=seed, variant=kind, frames=len(frames), lost=lost, codec=codec, **drawn
+            )
             (folder / "meta.json").write_text(json.dumps(meta, default=float))
             with open(folder / "truth.pkl", "wb") as fh:
                 pickle.dump(truth, fh)
@@ -99,6 +108,7 @@ def read(root: Path, ncdir: Path | None) -> None:
         keep = (
             "seed",
             "variant",
+            "codec",
             "lost",
             "kind",
             "frames",
@@ -119,7 +129,7 @@ def read(root: Path, ncdir: Path | None) -> None:
             with warnings.catch_warnings():
                 warnings.simplefilter("ignore")
                 ds = run_piv(
-                    folder / "footage.mp4",
+                    next(folder.glob("footage.*")),
                     progress=False,
                     center_px=truth.center_px,
                     mm_per_px=truth.mm_per_px,
@@ -130,7 +140,13 @@ def read(root: Path, ncdir: Path | None) -> None:
 
 if __name__ == "__main__":
     if sys.argv[1] == "make":
-        make(int(sys.argv[2]), int(sys.argv[3]), Path(sys.argv[4]))
+        args = sys.argv[2:]
+        codec = "mp4v"
+        if "--codec" in args:
+            k = args.index("--codec")
+            codec = args[k + 1]
+            del args[k : k + 2]
+        make(int(args[0]), int(args[1]), Path(args[2]), codec)
     elif sys.argv[1] == "read":
         read(Path(sys.argv[2]), Path(sys.argv[3]) if len(sys.argv) > 3 else None)
     elif sys.argv[1] == "--compare":

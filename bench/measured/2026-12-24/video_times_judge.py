@@ -1,6 +1,6 @@
 """Judge `video_times_criteria.md` on the rows of `video_times.py read` (branch and main).
 
-    python video_times_judge.py BRANCH_ROWS MAIN_ROWS
+python video_times_judge.py BRANCH_ROWS MAIN_ROWS
 """
 
 from __future__ import annotations
