@@ -242,8 +242,9 @@ PIV = FileContract(
         Attribute(
             "frames_missing",
             "1",
-            "frames missing in time within the film: gaps in a numbered folder's frame numbers "
-            "(a lost frame); pairs are formed in time, across none of them (a warning says so)",
+            "frames missing in time within the film: gaps in a numbered folder's frame numbers, "
+            "or in a video's frame times (a lost frame); pairs are formed in time, across none "
+            "of them (a warning says so)",
             "nonneg",
             False,
         ),
