@@ -213,6 +213,28 @@ def test_a_video_clock_with_frames_lost(tmp_path: Path) -> None:
     assert [_camera_frame(seq[i]) for i in (3, 9, 11)] == [3, 9, 11]
 
 
+def test_a_video_clock_reads_the_rate_given(tmp_path: Path) -> None:
+    """A 25 fps camera's frames on a 30 fps time base (intervals of 1, 1, 1, 1, 2 periods of
+    1/30 s, as a recording program's rate conversion writes them): on their median interval
+    every fifth frame reads as lost; at the 25 fps given they are no regular clock, and are
+    taken as consecutive, which they are. A rate given wrong is still told from the
+    container's."""
+    video = _levels(tmp_path, [10 * k + 10 for k in range(20)])
+    set_durations(video, [1.0, 1.0, 1.0, 1.0, 2.0] * 4)
+    assert FrameSequence(video).n_missing == 3  # what the times say, read without the rate
+    seq = FrameSequence(video, fps=25.0)
+    assert seq.times.tolist() == list(range(20)) and seq.n_missing == 0
+    assert "not a regular clock" in seq.clock_note and "(the fps given)" in seq.clock_note
+    assert [_camera_frame(seq[i]) for i in (4, 5, 19)] == [4, 5, 19]
+    # a 30 fps video read at 60 fps: every interval two periods, a common step (as a folder
+    # numbered in twos), so the frames are consecutive; the rate the video reports stays its
+    # own, so run_piv warns of the disagreement
+    video = _levels(tmp_path / "cfr", [10 * k + 10 for k in range(10)])
+    seq = FrameSequence(video, fps=60.0)
+    assert seq.times.tolist() == list(range(10)) and seq.n_missing == 0
+    assert seq.video_fps == pytest.approx(30.0)
+
+
 def test_a_videos_lost_frames_are_measured_in_time(film: Path, tmp_path: Path) -> None:
     """Three frames the camera lost, and the video's container says when the others were
     taken (as a variable-rate camera's file does): measured in time, every ring is as honest as

@@ -152,7 +152,8 @@ class VideoClock:
     times_ms : ndarray of float, shape (n,)
         Each frame's presentation time (ms), in display order.
     period_ms : float
-        The frame period: the median interval (ms).
+        The frame period the ticks count (ms): the camera's, where its rate was given, else the
+        median interval.
     ticks : ndarray of int64, shape (n,), or None
         Each frame's time in periods from the first, where every interval is a whole number of
         periods (within :data:`CLOCK_TOLERANCE`): a regular clock, on which an interval of k
@@ -168,7 +169,7 @@ class VideoClock:
     note: str
 
 
-def video_clock(path: str | os.PathLike[str]) -> VideoClock | None:
+def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> VideoClock | None:
     """The frame times recorded in a video's container, read without decoding, or None.
 
     A camera or its recording software that loses frames, or stalls, leaves a gap in the times
@@ -177,10 +178,18 @@ def video_clock(path: str | os.PathLike[str]) -> VideoClock | None:
     are read as they are stored (OpenCV's FFmpeg back end, ``CAP_PROP_FORMAT = -1``) and their
     presentation times sorted into display order.
 
+    The frame period is the camera's, ``1000 / fps`` ms, when `fps` is given, else the median
+    interval. The median can mislead: a 25 fps camera's frames written on a 30 fps time base
+    have intervals of one and two 30 fps periods (every fifth doubled), which read as frames
+    lost on a 30 fps clock; at the given 25 fps they are no regular clock (and are taken as
+    consecutive, which they are).
+
     Parameters
     ----------
     path : path-like
         A video file.
+    fps : float, optional
+        The camera's frame rate (1/s), where known.
 
     Returns
     -------
@@ -211,26 +220,35 @@ def video_clock(path: str | os.PathLike[str]) -> VideoClock | None:
     d = np.diff(t)
     if not np.all(d > 0):
         return None
-    period = float(np.median(d))
+    period = 1000.0 / fps if fps else float(np.median(d))
     k = np.rint(d / period)
     if np.all(k >= 1) and np.all(np.abs(d / period - k) <= CLOCK_TOLERANCE):
         ticks = np.concatenate(([0], np.cumsum(k))).astype(np.int64)
         return VideoClock(t, period, ticks, "")
     note = (
         f"the video's frame times are not a regular clock (intervals of {d.min():.4g}-"
-        f"{d.max():.4g} ms, median {period:.4g} ms): the frames are taken as evenly spaced at "
-        "the frame rate, and omega is off where the rate changed; measure a steady part "
-        "(--start/--stop)"
+        f"{d.max():.4g} ms, against a frame period of {period:.4g} ms"
+        f"{' (the fps given)' if fps else ' (their median)'}): the frames are taken as evenly "
+        "spaced at the frame rate, and omega is off where the rate changed; measure a steady "
+        "part (--start/--stop)"
     )
     return VideoClock(t, period, None, note)
 
 
+def _consecutive(ticks: np.ndarray) -> bool:
+    """Ticks one common step apart throughout (0, 2, 4, ... as well as 0, 1, 2, ...)."""
+    steps = np.diff(ticks)
+    return bool(steps.size == 0 or np.all(steps == steps[0]))
+
+
 def _clock_fps(clock: VideoClock | None, container_fps: float | None) -> float | None:
     """A video's frame rate: the container's, unless its clock shows frames missing, where the
-    container's rate (frames over duration) is low and the clock's period is the camera's."""
-    if clock is None or clock.ticks is None or clock.ticks[-1] + 1 == len(clock.ticks):
+    container's rate (frames over duration) is low and the frames' median interval is the
+    camera's period (the container's, not the one given: a frame rate given wrong is then
+    still told from the container's)."""
+    if clock is None or clock.ticks is None or _consecutive(clock.ticks):
         return container_fps
-    return 1000.0 / clock.period_ms
+    return 1000.0 / float(np.median(np.diff(clock.times_ms)))
 
 
 def video_fps(path: str | os.PathLike[str]) -> float | None:
@@ -299,7 +317,10 @@ class FrameSequence:
         The frame range (Python slice semantics on the natural-sorted frames; `stop` None = end).
         In a folder whose frames are numbered (:func:`frame_numbers`) the step is taken in
         time: of the frames from `start` to `stop`, those whose numbers are a multiple of
-        `step` after the first one's.
+        `step` after the first one's (and so in a video on a regular clock).
+    fps : float, optional
+        The camera's frame rate (1/s), where known: a video's frame times are read on its
+        period (:func:`video_clock`); default: on their median interval.
 
     Attributes
     ----------
@@ -334,6 +355,7 @@ class FrameSequence:
         start: int = 0,
         stop: int | None = None,
         step: int = 1,
+        fps: float | None = None,
     ) -> None:
         self.source = Path(source)
         if not (isinstance(step, int) and step >= 1):
@@ -356,14 +378,14 @@ class FrameSequence:
             cap.release()
             if n <= 0:
                 raise FrameError(f"{self.source}: video holds no frames")
-            clock = video_clock(self.source)
+            clock = video_clock(self.source, fps=fps)
             self.clock_note = "" if clock is None else clock.note
             # OpenCV seeks a video by time (the index over the container's mean rate): right
             # where every frame is one period after the one before; elsewhere (frames lost, a
             # rate that changed) a seek lands on other frames than asked for, and frames are
             # found by decoding from the start instead
             self._seek_by_index = clock is None or (
-                clock.ticks is not None and int(clock.ticks[-1]) == len(clock.ticks) - 1
+                clock.ticks is not None and _consecutive(clock.ticks)
             )
             self._decoded: dict[int, np.ndarray] = {}
             self.video_fps = _clock_fps(clock, container_fps)

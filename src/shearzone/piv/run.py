@@ -289,7 +289,10 @@ def run_piv(
             exp = read_experiment(toml) if toml.exists() else Experiment()
         exp = merge_overrides(exp, **{k: v for k, v in overrides.items() if k in _EXP_FIELDS})
         params = PivParams().replace(**{k: v for k, v in overrides.items() if k in _PIV_FIELDS})
-        frames = FrameSequence(src, start=frame_start, stop=frame_stop, step=frame_step)
+        # a video's frame times are read on the camera's period where its rate is given
+        frames = FrameSequence(
+            src, start=frame_start, stop=frame_stop, step=frame_step, fps=exp.fps
+        )
         # the checks below read about 50 frames that the measurement reads again: decoded once
         frames.keep_decoded(KEEP_DECODED_BYTES)
         exp = _fps_from_video(exp, src, frames)
