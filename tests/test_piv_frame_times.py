@@ -19,6 +19,7 @@ from test_piv_helpers import beyond_3_sigma
 from video_gaps import lose_frames, set_durations
 
 from shearzone.data_synthetic import Camera, ErfProfile, synthesize
+from shearzone.errors import FrameError
 from shearzone.piv import FrameSequence, run_piv
 from shearzone.piv.frames import consecutive_run, frame_numbers, video_clock
 
@@ -121,6 +122,22 @@ def test_frames_missing_from_the_numbering_are_measured_in_time(film: Path, tmp_
     assert ds.attrs["n_frames"] == 45
     assert int(ds.valid.sum()) >= 0.8 * ds.sizes["r"]
     assert beyond_3_sigma(ds, cut) <= 0.05
+
+
+def test_most_frames_lost_is_refused_with_the_reason(film: Path, tmp_path: Path) -> None:
+    """Numbers that skip more than half their span are not taken as times (they could be
+    timestamps): the frames are read as consecutive, the order check refuses them, and the
+    refusal says the names' numbers were not taken as times."""
+    cut = tmp_path / "most_lost"
+    shutil.copytree(film, cut)
+    keep = {0, 1, 2, 5, 6, 9, 12, 13, 14, 18, 19, 23, 26, 27, 30, 34, 35, 40, 44, 47}
+    for k, name in enumerate(sorted(cut.glob("frame_*.png"))):
+        if k not in keep:
+            name.unlink()
+    with pytest.raises(FrameError, match=r"not in time order.*note: the numbers in the frame"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            run_piv(cut, progress=False)
 
 
 def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:

@@ -165,10 +165,14 @@ def check_order(
             n_unsteady += 1
     out = OrderCheck(n_rings, n_unsteady, len(pairs))
     if raise_on_failure and n_rings >= 3 and n_unsteady > n_rings / 2:
+        # where the frames' times were not read (numbers that skip too much, a video's
+        # irregular clock), that is the likelier cause: said with the refusal
+        notes = [getattr(frames, a, "") for a in ("numbering_note", "clock_note")]
+        why = "".join(f"; note: {n}" for n in notes if n)
         raise FrameError(
             f"the frames are not in time order of a steady flow: in {n_unsteady} of {n_rings} "
             f"rings the shift between consecutive frames changes from pair to pair far beyond "
             f"its noise (shuffled or misnamed frames, or a drive that was not steady); check the "
-            f"frame names and order, or select a steady part with --start/--stop"
+            f"frame names and order, or select a steady part with --start/--stop{why}"
         )
     return out
