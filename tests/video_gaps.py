@@ -51,26 +51,21 @@ def _rebuild(data: bytes, start: int, end: int, new_stts: bytes) -> bytes:
     return out
 
 
-def _find(data: bytes, start: int, end: int, kind: bytes) -> tuple[int, int] | None:
-    for k, pos, size in _boxes(data, start, end):
-        if k == kind:
-            return pos, size
-        if k in _CONTAINERS:
-            got = _find(data, pos + 8, pos + size, kind)
-            if got is not None:
-                return got
-    return None
-
-
-def _all(data: bytes, start: int, end: int, kind: bytes) -> list[int]:
-    """Offsets of every box of type `kind` in data[start:end], containers searched."""
+def _all(data: bytes, start: int, end: int, kind: bytes) -> list[tuple[int, int]]:
+    """(offset, size) of every box of type `kind` in data[start:end], containers searched."""
     out = []
     for k, pos, size in _boxes(data, start, end):
         if k == kind:
-            out.append(pos)
+            out.append((pos, size))
         elif k in _CONTAINERS:
             out += _all(data, pos + 8, pos + size, kind)
     return out
+
+
+def _find(data: bytes, kind: bytes) -> tuple[int, int] | None:
+    """(offset, size) of the first box of type `kind` in `data`, or None."""
+    found = _all(data, 0, len(data), kind)
+    return found[0] if found else None
 
 
 def set_durations(path: str | Path, periods: Sequence[float]) -> Path:
@@ -91,8 +86,8 @@ def set_durations(path: str | Path, periods: Sequence[float]) -> Path:
     """
     path = Path(path)
     data = path.read_bytes()
-    moov = _find(data, 0, len(data), b"moov")
-    stts = _find(data, 0, len(data), b"stts")
+    moov = _find(data, b"moov")
+    stts = _find(data, b"stts")
     if moov is None or stts is None:
         raise ValueError(f"{path}: no moov/stts box")
     if moov[0] + moov[1] != len(data):
@@ -109,12 +104,12 @@ def set_durations(path: str | Path, periods: Sequence[float]) -> Path:
     grow = sum(durations) / (count * delta)
     data = bytearray(data)
     for kind, field in _DURATIONS.items():
-        for pos in _all(data, moov[0] + 8, moov[0] + moov[1], kind):
+        for pos, _ in _all(data, moov[0] + 8, moov[0] + moov[1], kind):
             if data[pos + 8] != 0:
                 raise ValueError(f"{path}: {kind!r} of version 1 not handled")
             (old,) = struct.unpack(">I", data[pos + field : pos + field + 4])
             struct.pack_into(">I", data, pos + field, round(old * grow))
-    for pos in _all(data, moov[0] + 8, moov[0] + moov[1], b"elst"):
+    for pos, _ in _all(data, moov[0] + 8, moov[0] + moov[1], b"elst"):
         if data[pos + 8] != 0:
             raise ValueError(f"{path}: elst of version 1 not handled")
         (n_edits,) = struct.unpack(">I", data[pos + 12 : pos + 16])
