@@ -316,7 +316,7 @@ def run_piv(
         if frames.clock_note:
             warnings.warn(f"{src}: {frames.clock_note}", stacklevel=2)
         if frames.n_missing:
-            where = "video's frame times" if frames.files == [] else "numbering"
+            where = "video's frame times" if src.is_file() else "numbering"
             warnings.warn(
                 f"{src}: {frames.n_missing} frame(s) missing from the {where}, the first "
                 f"after {_first_gap(frames)}: each frame is measured at its time, and no pair "
