@@ -66,7 +66,10 @@ def option_sets() -> dict[str, tuple[Opt, ...]]:
             run_piv,
             "frame_step",
             flag="--step",
-            help="use every STEP-th frame (in time: a numbered folder's missing frames count).",
+            help=(
+                "use every STEP-th frame (in time: frames missing from a numbered folder, or "
+                "from a video's recorded frame times, count)."
+            ),
             metavar="STEP",
         ),
     )
