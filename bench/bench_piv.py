@@ -180,6 +180,14 @@ def _two_core_efficiency(repeats: int = 3) -> float:
     return statistics.median(one) / statistics.median(two)
 
 
+def _pace_from(checks_s: float, piv_fps: float, camera_fps: float = 30.0) -> float:
+    """Frames n from which a run of fixed cost `checks_s` (s) plus n frames at `piv_fps` takes
+    no longer than the camera took to film them: ``checks_s + n / piv_fps <= n / camera_fps``.
+    Infinite where the measurement alone is slower than the camera."""
+    gain = 1.0 / camera_fps - 1.0 / piv_fps
+    return max(checks_s, 0.0) / gain if gain > 0 else float("inf")
+
+
 def speed(quick: bool, tmp: Path) -> list[dict[str, Any]]:
     """PIV wall time against one thread decoding the same PNG folder, and against 30 fps.
 
@@ -257,6 +265,11 @@ def speed(quick: bool, tmp: Path) -> list[dict[str, Any]]:
                 # order, the axis against the flow and the scale against the wall included)
                 "run_piv_over_read": statistics.median(t_run) / tr,
                 "run_piv_s": statistics.median(t_run),
+                # what run_piv adds to the measurement: its start-up checks, a cost per run, not
+                # per frame (they read about 50 frames, which the measurement then reuses)
+                "run_piv_checks_s": statistics.median(t_run) - tp,
+                # the film length from which run_piv, checks included, keeps pace with 30 fps
+                "run_piv_30fps_from_frames": _pace_from(statistics.median(t_run) - tp, n / tp),
                 "two_core_efficiency": efficiency,
                 "decode_threads": default_workers(),
                 "repeats": repeats,
