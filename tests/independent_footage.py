@@ -17,12 +17,12 @@ Written for QA of ``shearzone.piv`` and deliberately unrelated to ``shearzone.da
   integral. A Gaussian lens PSF, a static lamp gradient and vignetting about the *image* centre,
   a static pixel response non-uniformity (PRNU), a slow global brightness drift, Poisson shot
   noise plus Gaussian read noise, 8- or 16-bit quantisation.
-  Limit: the 4 x 4 sub-samples sit at the same offsets in every frame, so a grain edge changes
-  a frame only as it crosses one, 1/4 px from the last. Where the texture moves under about a
-  quarter pixel over the whole film, the frames encode the motion in those steps, which a
-  camera integrating over its pixels does not (2026-12-24, seed 10307 of the hard survey: a
-  rotation fit of the frames reads 60-85 % of the true angle at 0.17 px of motion; an 8 x 8
-  grid reads omega0 right). Footage from this renderer is no test of that regime.
+  The 4 x 4 sub-samples sit at the same offsets in every frame. A grain edge then changes a
+  frame only as it crosses one, so where the texture moves under about a quarter pixel over the
+  whole film, the frames carry a random error frozen over the film, larger than a camera's.
+  It is not a bias (2026-12-24: film 10307's scene, its packing redrawn, read omega0 high and
+  low alike on 4 x 4 and 8 x 8 grids, at RMS z 1.49 and 1.37;
+  ``bench/measured/2026-12-24/sub_pixel_steps_redraw.py``).
 - Wall: ``dark`` (a dark ring with bright bolt heads on a mid-grey table), ``similar`` (a ring of
   about the grains' mean brightness with a fine static texture), ``bright`` (bright ring, dark
   beyond) or ``none`` (the camera sees only the inner part; no wall in the frame).
