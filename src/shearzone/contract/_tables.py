@@ -256,6 +256,23 @@ PIV = FileContract(
             "nonneg",
             False,
         ),
+        Attribute(
+            "block_correlation_q",
+            "1",
+            "in frames of an inter-frame coded video: the blocks of pairs' between-halves over "
+            "within-halves mean square, pooled over the rings (1: independent blocks; NaN: not "
+            "tested, as for a folder or a video of key frames only)",
+            "nonneg_or_nan",
+            False,
+        ),
+        Attribute(
+            "block_error_factor",
+            "1",
+            "factor on every block error: sqrt(block_correlation_q) where that exceeds 1 by more "
+            "than 3 of its errors over at least 20 rings (a warning says so), else 1",
+            "positive",
+            False,
+        ),
     ),
 )
 

@@ -148,6 +148,12 @@ class PivParams:
     sampling_scatter : bool
         Add to omega_err the error a ring's pixels make it read where the texture hardly moves
         over the film, measured from its even and odd polar rows (:mod:`shearzone.piv.halves`).
+    block_check : bool
+        In frames of an inter-frame coded video (:attr:`FrameSequence.inter_frame`), test the
+        blocks of pairs for shared errors (:func:`~shearzone.piv.rings.block_halves`) and, where
+        their halves differ significantly, widen every block error by sqrt(Q). A group of
+        pictures carries its key frame's coding error on, so neighbouring blocks share it.
+        Folders and videos of key frames only are never touched.
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -186,6 +192,7 @@ class PivParams:
     texture_chord_error: float = 0.07
     grain_average: bool = True
     sampling_scatter: bool = True
+    block_check: bool = True
     omega0_radius_mm: float = OMEGA0_RADIUS_MM
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -266,6 +273,7 @@ class PivParams:
         )
         _check(isinstance(self.grain_average, bool), "grain_average must be True or False")
         _check(isinstance(self.sampling_scatter, bool), "sampling_scatter must be True or False")
+        _check(isinstance(self.block_check, bool), "block_check must be True or False")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

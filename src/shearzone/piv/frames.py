@@ -161,12 +161,23 @@ class VideoClock:
         frame rate changed, say).
     note : str
         Empty; or, where `ticks` is None, what the intervals were.
+    key_frames : ndarray of bool, shape (n,), or None
+        Each packet's key-frame flag, in the order stored: a video with packets that are not
+        key frames is inter-frame coded (mp4v, H.264: a group of pictures carries its key
+        frame's coding error on); one with key frames only codes each frame alone (MJPG, PNG).
+        None where not read.
     """
 
     times_ms: np.ndarray
     period_ms: float
     ticks: np.ndarray | None
     note: str
+    key_frames: np.ndarray | None = None
+
+    @property
+    def inter_frame(self) -> bool:
+        """Some packets are not key frames: the frames are coded from one another."""
+        return self.key_frames is not None and not bool(np.all(self.key_frames))
 
 
 def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> VideoClock | None:
@@ -201,6 +212,8 @@ def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> Vi
     if not (path.is_file() and path.suffix.lower() in VIDEO_SUFFIXES):
         return None
     stamps: list[float] = []
+    keys: list[bool] = []
+    key_prop = getattr(cv2, "CAP_PROP_LRF_HAS_KEY_FRAME", None)  # OpenCV >= 4.7
     try:
         with quiet_stderr() as quiet:
             cap = cv2.VideoCapture(str(path), cv2.CAP_FFMPEG)
@@ -208,6 +221,8 @@ def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> Vi
                 if cap.isOpened() and cap.set(cv2.CAP_PROP_FORMAT, -1):
                     while cap.grab():
                         stamps.append(float(cap.get(cv2.CAP_PROP_POS_MSEC)))
+                        if key_prop is not None:
+                            keys.append(bool(cap.get(key_prop)))
             finally:
                 cap.release()
             if len(stamps) < 2:
@@ -221,10 +236,11 @@ def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> Vi
     if not np.all(d > 0):
         return None
     period = 1000.0 / fps if fps else float(np.median(d))
+    key_frames = np.asarray(keys, dtype=bool) if len(keys) == len(stamps) else None
     k = np.rint(d / period)
     if np.all(k >= 1) and np.all(np.abs(d / period - k) <= CLOCK_TOLERANCE):
         ticks = np.concatenate(([0], np.cumsum(k))).astype(np.int64)
-        return VideoClock(t, period, ticks, "")
+        return VideoClock(t, period, ticks, "", key_frames)
     note = (
         f"the video's frame times are not a regular clock (intervals of {d.min():.4g}-"
         f"{d.max():.4g} ms, against a frame period of {period:.4g} ms"
@@ -232,7 +248,7 @@ def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> Vi
         "spaced at the frame rate, and omega is off where the rate changed; measure a steady "
         "part (--start/--stop)"
     )
-    return VideoClock(t, period, None, note)
+    return VideoClock(t, period, None, note, key_frames)
 
 
 def _consecutive(ticks: np.ndarray) -> bool:
@@ -342,6 +358,10 @@ class FrameSequence:
     video_fps : float or None
         A video's frame rate (1/s): the container's, or, where its frame times show frames
         missing, one over their period. None for a folder.
+    inter_frame : bool
+        The frames come from a video coded from one frame to the next (its container holds
+        packets that are not key frames: mp4v, H.264, ...), whose coding errors are shared
+        within each group of pictures. False for a folder and for a video of key frames only.
     shape : (int, int)
         (rows, columns) of every frame, from the first frame.
     names : list of str
@@ -380,6 +400,7 @@ class FrameSequence:
                 raise FrameError(f"{self.source}: video holds no frames")
             clock = video_clock(self.source, fps=fps)
             self.clock_note = "" if clock is None else clock.note
+            self.inter_frame = clock is not None and clock.inter_frame
             # OpenCV seeks a video by time (the index over the container's mean rate): right
             # where every frame is one period after the one before; elsewhere (frames lost, a
             # rate that changed) a seek lands on other frames than asked for, and frames are
@@ -408,6 +429,7 @@ class FrameSequence:
                 )
             self.video_fps = None
             self.clock_note = ""
+            self.inter_frame = False
             self._seek_by_index = True
             self._decoded = {}
             self.files, times, self.numbering_note = _select_in_time(

@@ -268,6 +268,7 @@ def measure_omega0(
     quantisation_err: np.ndarray | None = None,
     sampling: SamplingScatter | None = None,
     calibration_err: np.ndarray | None = None,
+    block_factor: float = 1.0,
     params: PivParams | None = None,
 ) -> Omega0:
     """omega0 from the rigid-disk peak, corrected to the area-weighted mean of the disk.
@@ -304,6 +305,9 @@ def measure_omega0(
     calibration_err : ndarray, optional
         The part of `omega_err` common to all rings (the calibration's), left out of the
         rings' independent errors in :func:`correction_gain`. None: all of it independent.
+    block_factor : float
+        Factor on the disk peak's block error (1; sqrt(Q) where the blocks of pairs share
+        errors, :func:`~shearzone.piv.rings.block_halves`).
     params : PivParams, optional
 
     Returns
@@ -361,5 +365,6 @@ def measure_omega0(
         if calibration_err is not None:
             ind = np.maximum(ind - calibration_err**2, 0.0)
         gain = correction_gain(pk.kappa, influence, ind)
-    err = float(np.sqrt(pk.omega_err**2 + e_tex**2 + corr_err**2 + e_q**2 + excess2 * gain))
+    e_blocks = pk.omega_err * block_factor
+    err = float(np.sqrt(e_blocks**2 + e_tex**2 + corr_err**2 + e_q**2 + excess2 * gain))
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)

@@ -19,6 +19,7 @@ cross-correlation function is determined in terms of r for temporally separated 
 from __future__ import annotations
 
 import dataclasses
+import math
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -44,7 +45,7 @@ from .quantised import (
     quantisation_error,
     texture_jumps,
 )
-from .rings import RingProfile, measure_rings, rotation_sense
+from .rings import RingProfile, block_halves, measure_rings, rotation_sense
 from .spectrum import TextureSpectrum, texture_spectrum_or_none
 from .uncertainty import RingErrors, ring_errors
 
@@ -69,6 +70,12 @@ MAX_LOW_CONTRAST_SHARE = 0.25
 #: RMS z 1.34-1.65 under 0.1 px of motion (2 of 21 films beyond 3 sigma, 10-16 % off), 0.49-0.89
 #: from 0.1 px on (none of 66); a disk at rest makes no such error (still films RMS z 1.0).
 FROZEN_DISK_PX, FROZEN_DISK_SIGMA = 0.1, 2.0
+#: In an inter-frame coded video the block errors are widened by sqrt(Q) where the halves test
+#: (:func:`~shearzone.piv.rings.block_halves`) puts Q over 1 by more than this many of its
+#: errors, over at least this many rings. Still mp4v films (OpenCV's writer) read ring RMS z up
+#: to 1.44-1.47 without it; PNG and MJPG frames, coded one by one, 0.36-1.11, and are not
+#: tested (``bench/measured/2026-12-24/gop_blocks_criteria.md``).
+BLOCK_Q_SIGMA, BLOCK_Q_MIN_RINGS = 3.0, 20
 
 
 def measure_profile(
@@ -188,6 +195,7 @@ def measure_profile(
     dt = frame_step / fps
     rings = measure_rings(acc, dt_s=dt, params=p)
     _report(rings, inside=acc.grid.inside, min_contrast=p.min_contrast)
+    rings, block_factor = _block_check(rings, frames, attrs, enabled=p.block_check)
     attrs["frames_repeated"] = len(acc.repeats)
     if acc.repeats and len(acc.repeats) < n_frames - 1:
         names = getattr(frames, "names", None)
@@ -296,6 +304,7 @@ def measure_profile(
         quantisation_err=binomial,
         sampling=scatter,
         calibration_err=errors_rings.calibration,
+        block_factor=block_factor,
         params=p,
     )
     attrs["omega0_peak_locked"] = int(om0.peak_locked)
@@ -334,6 +343,32 @@ def measure_profile(
         params=p,
         attrs=attrs,
     )
+
+
+def _block_check(
+    rings: RingProfile, frames: Any, attrs: dict[str, Any], *, enabled: bool
+) -> tuple[RingProfile, float]:
+    """`rings` with their block errors widened by sqrt(Q) where the frames come from an
+    inter-frame coded video whose blocks of pairs share errors (:func:`block_halves`), and that
+    factor (1 elsewhere); records ``block_correlation_q`` and ``block_error_factor``."""
+    factor = 1.0
+    attrs["block_correlation_q"] = np.nan
+    if enabled and getattr(frames, "inter_frame", False) and rings.block_shifts is not None:
+        halves = block_halves(rings.block_shifts[rings.valid == 1])
+        attrs["block_correlation_q"] = float(halves.q)
+        if halves.significant(sigma=BLOCK_Q_SIGMA, min_rings=BLOCK_Q_MIN_RINGS):
+            factor = math.sqrt(halves.q)
+            rings = dataclasses.replace(rings, omega_err=rings.omega_err * factor)
+            warnings.warn(
+                f"the blocks of pairs share errors (their halves' mean square ratio Q = "
+                f"{halves.q:.2f} +- {halves.q_err:.2f} over {halves.n_rings} rings): this "
+                f"inter-frame coded video carries each key frame's coding error through its "
+                f"group of pictures; every block error is widened by sqrt(Q) = {factor:.2f} "
+                "(frames coded one by one, as PNG or MJPG, do not share them)",
+                stacklevel=3,
+            )
+    attrs["block_error_factor"] = float(factor)
+    return rings, factor
 
 
 def _finite_or_not_valid(

@@ -42,9 +42,11 @@ from .correlation import correlation_peaks, refine_peaks_grid
 from .texture import RingTexture, ring_texture
 
 __all__ = [
+    "BlockHalves",
     "LagEstimate",
     "RingProfile",
     "agreeing_lags",
+    "block_halves",
     "choose_lag",
     "confirmed",
     "consistent_lag",
@@ -83,6 +85,9 @@ class LagEstimate:
         Normalized peak height and second-over-first peak ratio.
     ok : bool
         The peak is valid (strong, unambiguous, inside the search range, enough blocks).
+    blocks : tuple of float
+        Each block's shift (rad), in time order, NaN for a block not used; empty where some
+        block holds no pair (:func:`block_halves` reads them).
     """
 
     shift: float
@@ -90,6 +95,7 @@ class LagEstimate:
     strength: float
     ratio: float
     ok: bool
+    blocks: tuple[float, ...] = ()
 
 
 def lag_estimate(
@@ -161,9 +167,13 @@ def _block_scatter(
     if not (pk.converged and np.isfinite(pk.shift_rad)):
         return LagEstimate(np.nan, np.nan, pk.strength, pk.ratio, False)
     shifts = []
+    blocks = []
     for phi, ok in zip(phis.tolist(), oks.tolist(), strict=True):
         if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1):
             shifts.append(phi)
+            blocks.append(phi)
+        else:
+            blocks.append(math.nan)
     nbk = len(shifts)
     if nbk >= 2:
         mean = math.fsum(shifts) / nbk
@@ -179,7 +189,87 @@ def _block_scatter(
         and np.isfinite(err)
         and err > 0
     )
-    return LagEstimate(pk.shift_rad, err, pk.strength, pk.ratio, bool(ok))
+    every = tuple(blocks) if len(blocks) == n_blocks else ()
+    return LagEstimate(pk.shift_rad, err, pk.strength, pk.ratio, bool(ok), every)
+
+
+@dataclass(frozen=True)
+class BlockHalves:
+    """Are the blocks of pairs independent? The halves test of :func:`block_halves`.
+
+    Attributes
+    ----------
+    q : float
+        Between-halves over within-halves mean square of the blocks' shifts, pooled over the
+        rings: 1 for independent blocks; about the factor by which their scatter understates
+        the variance of their mean where neighbouring blocks share errors. NaN: no ring.
+    q_err : float
+        Its standard error were the blocks independent.
+    n_rings : int
+        Rings that took part.
+    """
+
+    q: float
+    q_err: float
+    n_rings: int
+
+    def significant(self, *, sigma: float = 3.0, min_rings: int = 20) -> bool:
+        """Q exceeds 1 by more than `sigma` standard errors, with at least `min_rings`."""
+        return bool(
+            self.n_rings >= min_rings and np.isfinite(self.q) and self.q > 1.0 + sigma * self.q_err
+        )
+
+
+def block_halves(block_shifts: np.ndarray) -> BlockHalves:
+    """The halves test of the blocks of pairs, pooled over rings.
+
+    Each row of `block_shifts` (rings x blocks, in time order; an even number of blocks) whose
+    blocks are all finite gives ``beta = B / (B + W)``, with ``B = h D^2 / 2`` the between-halves
+    sum of squares (``D`` the difference of the means of the first and last ``h`` blocks) and
+    ``W`` the within-halves one. Under independent blocks ``beta ~ Beta(1/2, h - 1)``, bounded,
+    so its mean over rings is steady; ``Q = (2h - 2) mean(beta) / (1 - mean(beta))`` is the
+    between-halves over within-halves mean square, 1 for independent blocks. An inter-frame
+    codec carries a key frame's coding error through its group of pictures, so neighbouring
+    blocks share errors: Q > 1, about the needed inflation of the blocks' variance (for blocks
+    correlated as MA(1) with rho = 0.5: Q 2.17 against 2.14 needed).
+
+    Parameters
+    ----------
+    block_shifts : ndarray, shape (n_rings, n_blocks)
+        Each ring's block shifts at its chosen lag (rad), NaN where not used.
+
+    Returns
+    -------
+    BlockHalves
+    """
+    b = np.asarray(block_shifts, dtype=np.float64)
+    if b.ndim != 2 or b.shape[1] < 4 or b.shape[1] % 2:
+        return BlockHalves(np.nan, np.nan, 0)
+    b = b[np.all(np.isfinite(b), axis=1)]
+    n, h = b.shape[0], b.shape[1] // 2
+    if n == 0:
+        return BlockHalves(np.nan, np.nan, 0)
+    first, last = b[:, :h], b[:, h:]
+    d = first.mean(axis=1) - last.mean(axis=1)
+    between = h * d**2 / 2.0
+    within = ((first - first.mean(axis=1, keepdims=True)) ** 2).sum(axis=1) + (
+        (last - last.mean(axis=1, keepdims=True)) ** 2
+    ).sum(axis=1)
+    total = between + within
+    ok = total > 0
+    if not ok.any():
+        return BlockHalves(np.nan, np.nan, 0)
+    beta = between[ok] / total[ok]
+    n = int(beta.size)
+    m = float(beta.mean())
+    q = (2 * h - 2) * m / (1.0 - m)
+    # Beta(a, b) with a = 1/2, b = h - 1: variance a b / ((a + b)^2 (a + b + 1)); Q's error by
+    # the delta method at the mean under independence, 1 / (2h - 1)
+    a, bb = 0.5, h - 1.0
+    var = a * bb / ((a + bb) ** 2 * (a + bb + 1.0))
+    m0 = a / (a + bb)
+    q_err = (2 * h - 2) / (1.0 - m0) ** 2 * math.sqrt(var / n)
+    return BlockHalves(float(q), float(q_err), n)
 
 
 _RESOLVE_SIGMA = 4.0  # a predicted shift must be known to a whole turn at this many sigma
@@ -324,6 +414,8 @@ class RingProfile:
     texture : RingTexture
     n_disagreeing : int
         Rings with valid peaks at some lag whose lags do not agree (so not valid).
+    block_shifts : ndarray, shape (n_rings, n_blocks), or None
+        Each valid ring's block shifts at its lag (rad), NaN elsewhere (:func:`block_halves`).
     """
 
     omega_img: np.ndarray
@@ -334,6 +426,7 @@ class RingProfile:
     valid: np.ndarray
     texture: RingTexture
     n_disagreeing: int = 0
+    block_shifts: np.ndarray | None = None
 
 
 def measure_rings(acc: RingAccumulator, *, dt_s: float, params: PivParams | None = None):
@@ -360,6 +453,7 @@ def measure_rings(acc: RingAccumulator, *, dt_s: float, params: PivParams | None
     strength = np.full(n, np.nan)
     ratio = np.full(n, np.nan)
     valid = np.zeros(n, dtype=np.int8)
+    blocks = np.full((n, acc.cross.shape[1]), np.nan)
     n_disagree = 0
     for i in range(n):
         if not tex.measurable[i]:
@@ -383,7 +477,9 @@ def measure_rings(acc: RingAccumulator, *, dt_s: float, params: PivParams | None
         strength[i] = e.strength
         ratio[i] = e.ratio
         valid[i] = 1
-    return RingProfile(omega_img, omega_err, lag, strength, ratio, valid, tex, n_disagree)
+        if len(e.blocks) == blocks.shape[1]:
+            blocks[i] = e.blocks
+    return RingProfile(omega_img, omega_err, lag, strength, ratio, valid, tex, n_disagree, blocks)
 
 
 def rotation_sense(omega_img: np.ndarray, omega_err: np.ndarray, valid: np.ndarray) -> int:
