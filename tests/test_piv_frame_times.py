@@ -256,7 +256,8 @@ def test_a_videos_lost_frames_are_measured_in_time(film: Path, tmp_path: Path) -
     """Three frames the camera lost, and the video's container says when the others were
     taken (as a variable-rate camera's file does): measured in time, every ring is as honest as
     in the whole film. Read as consecutive (the same frames at a constant rate, which shows no
-    loss), the frames after each gap are late and the rings are wrong."""
+    loss), the frames after each gap are late and the rings are wrong, unless the halves test
+    of the blocks of pairs sees the blocks disagree and widens their errors (it does here)."""
     frames = sorted(film.glob("frame_*.png"))
     kept = [f for k, f in enumerate(frames) if k not in (12, 24, 25)]
     for name in ("timed", "constant"):
@@ -276,6 +277,14 @@ def test_a_videos_lost_frames_are_measured_in_time(film: Path, tmp_path: Path) -
     constant = _video(tmp_path / "constant", kept)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
+        ds = run_piv(constant, progress=False, block_check=False)
+    assert ds.attrs["frames_missing"] == 0  # the loss a constant-rate video cannot show
+    assert beyond_3_sigma(ds, film) > 0.05
+    # but the blocks of pairs after the gaps read faster than those before: the halves test of
+    # an inter-frame coded video sees that, and widens the errors over it, with a warning
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
         ds = run_piv(constant, progress=False)
-    assert ds.attrs["frames_missing"] == 0
-    assert beyond_3_sigma(ds, film) > 0.05  # the loss a constant-rate video cannot show
+    assert ds.attrs["block_error_factor"] > 1.0
+    assert any("blocks of pairs share errors" in str(w.message) for w in said)
+    assert beyond_3_sigma(ds, film) <= 0.05

@@ -361,10 +361,11 @@ def _block_check(
             rings = dataclasses.replace(rings, omega_err=rings.omega_err * factor)
             warnings.warn(
                 f"the blocks of pairs share errors (their halves' mean square ratio Q = "
-                f"{halves.q:.2f} +- {halves.q_err:.2f} over {halves.n_rings} rings): this "
-                f"inter-frame coded video carries each key frame's coding error through its "
-                f"group of pictures; every block error is widened by sqrt(Q) = {factor:.2f} "
-                "(frames coded one by one, as PNG or MJPG, do not share them)",
+                f"{halves.q:.2f} +- {halves.q_err:.2f} over {halves.n_rings} rings): in this "
+                "inter-frame coded video a group of pictures carries its key frame's coding "
+                "error on (or the motion changed during the film: frames lost, a drive not "
+                f"steady); every block error is widened by sqrt(Q) = {factor:.2f} (frames "
+                "coded one by one, as PNG or MJPG, are not tested)",
                 stacklevel=3,
             )
     attrs["block_error_factor"] = float(factor)
