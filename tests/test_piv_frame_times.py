@@ -8,6 +8,7 @@ of rings beyond 3 sigma on the independent renderer's smooth bottom, with no war
 
 from __future__ import annotations
 
+import re
 import shutil
 import warnings
 from pathlib import Path
@@ -20,7 +21,7 @@ from video_gaps import lose_frames, set_durations
 
 from shearzone.data_synthetic import Camera, ErfProfile, synthesize
 from shearzone.errors import FrameError
-from shearzone.piv import FrameSequence, run_piv
+from shearzone.piv import FrameSequence, measure_profile, run_piv
 from shearzone.piv.frames import consecutive_run, frame_numbers, video_clock
 
 
@@ -146,10 +147,32 @@ def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:
     shutil.copytree(film, rep)
     names = sorted(rep.glob("frame_*.png"))
     shutil.copy(names[20], names[21])
-    with pytest.warns(UserWarning, match=r"1 frame\(s\) repeat .*frame_000021\.png"):
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
         ds = run_piv(rep, progress=False)
+    told = [str(w.message) for w in said if "repeat the one before" in str(w.message)]
+    assert len(told) == 1 and re.search(r"1 frame\(s\) repeat .*frame_000021\.png", told[0])
+    assert "encoder" not in told[0]  # a folder's frames are coded one by one
     assert ds.attrs["frames_repeated"] == 1
     assert ds.attrs["frames_missing"] == 0
+    # in an inter-frame coded video an encoder repeats frames too (H.264 of a still surface,
+    # 2026-12-24: 9 of 20 films), and the warning says so. OpenCV's mp4v writer does not repeat
+    # a frame bit for bit, so the same frames stand in, told to be such a video's
+    seq = FrameSequence(rep)
+    seq.inter_frame = True
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        ds = measure_profile(
+            seq,
+            fps=ds.attrs["fps"],
+            omega_drive=ds.attrs["omega_drive"],
+            center_px=(ds.attrs["center_px_x"], ds.attrs["center_px_y"]),
+            mm_per_px=ds.attrs["mm_per_px"],
+            progress=False,
+        )
+    told = [str(w.message) for w in said if "repeat the one before" in str(w.message)]
+    assert ds.attrs["frames_repeated"] == 1 and len(told) == 1
+    assert "the encoder may also have repeated a frame" in told[0]
 
 
 # --- videos: the container's frame times -----------------------------------------------------

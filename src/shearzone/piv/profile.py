@@ -200,11 +200,18 @@ def measure_profile(
     if acc.repeats and len(acc.repeats) < n_frames - 1:
         names = getattr(frames, "names", None)
         first = names[acc.repeats[0]] if names else f"frame {acc.repeats[0]}"
+        coder = (
+            "; in this inter-frame coded video the encoder may also have repeated a frame "
+            "that barely changed (a still or slow surface), which costs nothing"
+            if getattr(frames, "inter_frame", False)
+            else ""
+        )
         warnings.warn(
             f"{len(acc.repeats)} frame(s) repeat the one before them exactly (the first: "
             f"{first}): a camera that repeated a frame in place of a lost one kept the time, and "
             "that costs little; if it stalled there instead and the frames after it are late, "
-            "omega is biased: measure the frames before and after it apart (--start/--stop)",
+            "omega is biased: measure the frames before and after it apart (--start/--stop)"
+            + coder,
             stacklevel=2,
         )
     err_kw = dict(
