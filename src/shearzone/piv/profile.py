@@ -202,7 +202,8 @@ def measure_profile(
         first = names[acc.repeats[0]] if names else f"frame {acc.repeats[0]}"
         coder = (
             "; in this inter-frame coded video the encoder may also have repeated a frame "
-            "that barely changed (a still or slow surface), which costs nothing"
+            "that barely changed (a still or slow surface): no camera fault, but such an "
+            "encoder can carry slow motion short"
             if getattr(frames, "inter_frame", False)
             else ""
         )
