@@ -20,6 +20,7 @@ import xarray as xr
 from shearzone.data_synthetic import Camera, ErfProfile, synthesize
 from shearzone.piv import FrameSequence, PivParams, measure_profile
 from shearzone.piv.frames import video_clock
+from shearzone.piv.profile import skip_shares
 from shearzone.piv.rings import block_halves
 
 
@@ -137,11 +138,13 @@ def footage_truth(src: Path) -> Path:
 def test_frames_coded_alone_are_never_touched(footage: dict[str, Path], kind: str) -> None:
     """A folder and a video of key frames only read the same with the check on and off."""
     on = _measure(footage[kind])
-    off = _measure(footage[kind], block_check=False)
-    # the options are recorded: that one differs, and nothing else
-    assert (on.attrs.pop("piv_block_check"), off.attrs.pop("piv_block_check")) == (1, 0)
+    off = _measure(footage[kind], block_check=False, codec_hidden_check=False)
+    # the options are recorded: those differ, and nothing else
+    for name in ("piv_block_check", "piv_codec_hidden_check"):
+        assert (on.attrs.pop(name), off.attrs.pop(name)) == (1, 0)
     xr.testing.assert_identical(on, off)
     assert np.isnan(on.attrs["block_correlation_q"]) and on.attrs["block_error_factor"] == 1.0
+    assert on.attrs["codec_hidden_rings"] == 0
 
 
 def test_an_inter_frame_video_is_tested(footage: dict[str, Path]) -> None:
@@ -162,3 +165,35 @@ def test_an_inter_frame_video_is_tested(footage: dict[str, Path]) -> None:
     assert ok.sum() > 20
     np.testing.assert_array_equal(np.abs(on.omega.values[ok]), np.abs(off.omega.values[ok]))
     assert np.all(on.omega_err.values[ok] >= off.omega_err.values[ok] * (1 - 1e-12))
+
+
+def test_skip_shares_find_the_blocks_an_encoder_repeated() -> None:
+    """Frames whose outer part repeats bit for bit (an encoder's skipped blocks) and whose
+    inner part carries fresh noise: the outer rings read a share of 1, the inner ones 0."""
+    rng = np.random.default_rng(8)
+    base = rng.integers(0, 255, size=(320, 320)).astype(np.float32)
+    frames = []
+    yy, xx = np.mgrid[0:320, 0:320]
+    outer = np.hypot(xx - 160, yy - 160) > 100  # px
+    for _ in range(6):
+        f = base.copy()
+        fresh = rng.integers(0, 255, size=f.shape).astype(np.float32)
+        f[~outer] = fresh[~outer]
+        frames.append(f)
+    edges = np.arange(0.0, 30.1, 2.0)  # mm, at 0.1 mm/px: rings of 20 px
+    rings, disk = skip_shares(
+        frames, center_px=(160.0, 160.0), mm_per_px=0.1, edges_mm=edges, disk_mm=5.0
+    )
+    r_c = 0.5 * (edges[:-1] + edges[1:])
+    # a block counts as repeated only when all of its pixels are: blocks that straddle the
+    # 100 px circle are not, so the rings near it (9-12 mm) read in between
+    assert np.all(rings[r_c < 8] == 0) and disk == 0
+    far = rings[(r_c > 13) & np.isfinite(rings)]  # rings past the frame's corners hold no pixel
+    assert far.size >= 4 and np.all(far > 0.95)
+    # noise that changes one pixel of a block makes the block not repeated
+    frames[3][300, 300] += 1
+    rings2, _ = skip_shares(
+        frames, center_px=(160.0, 160.0), mm_per_px=0.1, edges_mm=edges, disk_mm=5.0
+    )
+    ring = int(np.hypot(140, 140) * 0.1 // 2)  # the ring of pixel (300, 300): 18-20 mm
+    assert rings2[ring] < rings[ring]

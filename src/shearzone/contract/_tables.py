@@ -266,6 +266,23 @@ PIV = FileContract(
             False,
         ),
         Attribute(
+            "codec_hidden_rings",
+            "1",
+            "rings of an inter-frame coded video whose blocks the encoder skipped (repeated bit "
+            "for bit) in over 20 % of consecutive frames: omega_err holds the motion it may have "
+            "hidden there (a warning says so)",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "codec_hidden_px",
+            "px",
+            "motion over the film an encoder may hide where it skipped blocks, carried into "
+            "omega_err of those rings and of omega0 (0: none)",
+            "nonneg",
+            False,
+        ),
+        Attribute(
             "block_error_factor",
             "1",
             "factor on every block error: sqrt(block_correlation_q) where that exceeds 1 by more "

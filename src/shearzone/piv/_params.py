@@ -154,6 +154,12 @@ class PivParams:
         their halves differ significantly, widen every block error by sqrt(Q). A group of
         pictures carries its key frame's coding error on, so neighbouring blocks share it.
         Folders and videos of key frames only are never touched.
+    codec_hidden_check : bool
+        In frames of an inter-frame coded video, give each ring (and the central disk) whose
+        16 x 16 blocks the encoder skipped (repeated bit for bit) in more than
+        ``CODEC_SKIP_SHARE`` of consecutive frames an error term for the motion it may have
+        hidden, ``CODEC_HIDDEN_PX`` over the film (H.264 at CRF 23 carried up to 0.06-0.07 px
+        of slow motion short, 2026-12-24).
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -193,6 +199,7 @@ class PivParams:
     grain_average: bool = True
     sampling_scatter: bool = True
     block_check: bool = True
+    codec_hidden_check: bool = True
     omega0_radius_mm: float = OMEGA0_RADIUS_MM
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -274,6 +281,9 @@ class PivParams:
         _check(isinstance(self.grain_average, bool), "grain_average must be True or False")
         _check(isinstance(self.sampling_scatter, bool), "sampling_scatter must be True or False")
         _check(isinstance(self.block_check, bool), "block_check must be True or False")
+        _check(
+            isinstance(self.codec_hidden_check, bool), "codec_hidden_check must be True or False"
+        )
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

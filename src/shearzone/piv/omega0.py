@@ -269,6 +269,7 @@ def measure_omega0(
     sampling: SamplingScatter | None = None,
     calibration_err: np.ndarray | None = None,
     block_factor: float = 1.0,
+    codec_err: float = 0.0,
     params: PivParams | None = None,
 ) -> Omega0:
     """omega0 from the rigid-disk peak, corrected to the area-weighted mean of the disk.
@@ -308,6 +309,9 @@ def measure_omega0(
     block_factor : float
         Factor on the disk peak's block error (1; sqrt(Q) where the blocks of pairs share
         errors, :func:`~shearzone.piv.rings.block_halves`).
+    codec_err : float
+        The motion an inter-frame encoder may have hidden in the disk (rad/s; 0: none), added
+        in quadrature.
     params : PivParams, optional
 
     Returns
@@ -366,5 +370,7 @@ def measure_omega0(
             ind = np.maximum(ind - calibration_err**2, 0.0)
         gain = correction_gain(pk.kappa, influence, ind)
     e_blocks = pk.omega_err * block_factor
-    err = float(np.sqrt(e_blocks**2 + e_tex**2 + corr_err**2 + e_q**2 + excess2 * gain))
+    err = float(
+        np.sqrt(e_blocks**2 + e_tex**2 + corr_err**2 + e_q**2 + excess2 * gain + codec_err**2)
+    )
     return Omega0(omega0, err, pk.lag, corr, corr_err, pk)

@@ -19,6 +19,7 @@ cross-correlation function is determined in terms of r for temporally separated 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import warnings
 from collections.abc import Sequence
@@ -33,6 +34,7 @@ from shearzone.errors import FrameError, MeasurementError
 from ._params import PivParams
 from .accumulate import FrameSpectra, accumulate_rings, single_threaded
 from .dataset import piv_dataset
+from .frames import consecutive_run, frames_at
 from .grain_average import grain_average
 from .halves import sampling_scatter
 from .omega0 import Omega0, measure_omega0
@@ -76,6 +78,12 @@ FROZEN_DISK_PX, FROZEN_DISK_SIGMA = 0.1, 2.0
 #: to 1.44-1.47 without it; PNG and MJPG frames, coded one by one, 0.36-1.11, and are not
 #: tested (``bench/measured/2026-12-24/gop_blocks_criteria.md``).
 BLOCK_Q_SIGMA, BLOCK_Q_MIN_RINGS = 3.0, 20
+#: In an inter-frame coded video a ring whose 16 x 16 blocks the encoder skipped (repeated bit
+#: for bit) in more than ``CODEC_SKIP_SHARE`` of consecutive frames (of the first
+#: ``CODEC_SKIP_FRAMES``) may have up to ``CODEC_HIDDEN_PX`` of its motion over the film hidden:
+#: H.264 at CRF 23 carried 0.05-0.07 px short, and every wrong ring of four such films was
+#: skipped over half the time (``bench/measured/2026-12-24/codec_hidden_criteria.md``).
+CODEC_SKIP_SHARE, CODEC_HIDDEN_PX, CODEC_SKIP_FRAMES = 0.2, 0.07, 24
 
 
 def measure_profile(
@@ -298,6 +306,18 @@ def measure_profile(
                 None if frozen is None else frozen * ga.noise_gain,
             )
     attrs["grain_average_mm"] = float(kernel_mm)
+    codec, codec_disk = _codec_hidden(
+        frames,
+        times,
+        attrs,
+        center_px=center_px,
+        mm_per_px=mm_per_px,
+        edges_mm=edges,
+        span_s=span,
+        disk_mm=p.omega0_radius_mm,
+        enabled=p.codec_hidden_check,
+    )
+    errors, errors_rings = _plus_texture(errors, codec), _plus_texture(errors_rings, codec)
     om0 = measure_omega0(
         acc,
         rings.texture,
@@ -313,6 +333,7 @@ def measure_profile(
         sampling=scatter,
         calibration_err=errors_rings.calibration,
         block_factor=block_factor,
+        codec_err=codec_disk,
         params=p,
     )
     attrs["omega0_peak_locked"] = int(om0.peak_locked)
@@ -351,6 +372,96 @@ def measure_profile(
         params=p,
         attrs=attrs,
     )
+
+
+def skip_shares(
+    images: Sequence[np.ndarray],
+    *,
+    center_px: tuple[float, float],
+    mm_per_px: float,
+    edges_mm: np.ndarray,
+    disk_mm: float,
+) -> tuple[np.ndarray, float]:
+    """Per ring, and for the central disk, the share of pixels whose aligned 16 x 16 block
+    repeats bit for bit from one of `images` (consecutive frames) to the next, averaged over
+    the pairs: an inter-frame encoder's skipped blocks (sensor noise never repeats a block).
+
+    Returns ``(rings, disk)``: an array over the rings of `edges_mm` (NaN where a ring holds no
+    pixel) and the disk's share within `disk_mm`.
+    """
+    a = [np.asarray(x) for x in images]
+    h, w = a[0].shape[0] // 16 * 16, a[0].shape[1] // 16 * 16
+    share = np.zeros((h // 16, w // 16))
+    for x, y in itertools.pairwise(a):
+        eq = x[:h, :w] == y[:h, :w]
+        share += eq.reshape(h // 16, 16, w // 16, 16).all(axis=(1, 3))
+    share /= max(len(a) - 1, 1)
+    pix = np.repeat(np.repeat(share, 16, axis=0), 16, axis=1)
+    yy, xx = np.mgrid[0:h, 0:w]
+    r = np.hypot(xx - center_px[0], yy - center_px[1]) * mm_per_px
+    ring = np.digitize(r, edges_mm) - 1
+    n = len(edges_mm) - 1
+    inside = (ring >= 0) & (ring < n)
+    count = np.bincount(ring[inside], minlength=n)
+    total = np.bincount(ring[inside], weights=pix[inside], minlength=n)
+    with np.errstate(invalid="ignore"):
+        rings = np.where(count > 0, total / np.maximum(count, 1), np.nan)
+    disk = r < disk_mm
+    return rings, float(pix[disk].mean()) if disk.any() else float("nan")
+
+
+def _codec_hidden(
+    frames: Any,
+    times: np.ndarray,
+    attrs: dict[str, Any],
+    *,
+    center_px: tuple[float, float],
+    mm_per_px: float,
+    edges_mm: np.ndarray,
+    span_s: float,
+    disk_mm: float,
+    enabled: bool,
+) -> tuple[np.ndarray | None, float]:
+    """In an inter-frame coded video, the error of the motion the encoder may have hidden in
+    each ring (rad/s; 0 where its blocks were not skipped) and in the central disk; records
+    ``codec_hidden_rings`` and ``codec_hidden_px``."""
+    attrs["codec_hidden_rings"] = 0
+    attrs["codec_hidden_px"] = 0.0
+    if not (enabled and getattr(frames, "inter_frame", False) and span_s > 0):
+        return None, 0.0
+    i0, n = consecutive_run(times, CODEC_SKIP_FRAMES)
+    if n < 2:
+        return None, 0.0
+    rings, disk = skip_shares(
+        frames_at(frames, range(i0, i0 + n)),
+        center_px=center_px,
+        mm_per_px=mm_per_px,
+        edges_mm=edges_mm,
+        disk_mm=disk_mm,
+    )
+    r_c = 0.5 * (edges_mm[:-1] + edges_mm[1:])
+    skipped = np.nan_to_num(rings) > CODEC_SKIP_SHARE
+    term = np.where(skipped, CODEC_HIDDEN_PX * mm_per_px / (span_s * r_c), 0.0)
+    disk_term = (
+        CODEC_HIDDEN_PX * mm_per_px / (span_s * 0.8 * disk_mm)
+        if np.isfinite(disk) and disk > CODEC_SKIP_SHARE
+        else 0.0
+    )
+    attrs["codec_hidden_rings"] = int(skipped.sum())
+    attrs["codec_hidden_px"] = float(CODEC_HIDDEN_PX if skipped.any() or disk_term else 0.0)
+    if skipped.any() or disk_term:
+        where = r_c[skipped]
+        span = f" at {where.min():.1f}-{where.max():.1f} mm" if where.size else ""
+        warnings.warn(
+            f"the encoder skipped (repeated bit for bit) the blocks of {int(skipped.sum())} "
+            f"ring(s){span}{' and of the central disk' if disk_term else ''} in more than "
+            f"{CODEC_SKIP_SHARE:.0%} of consecutive frames: up to {CODEC_HIDDEN_PX:g} px of "
+            "their motion over the film may be hidden (H.264 at CRF 23 carried that much slow "
+            "motion short), and omega_err carries it there; lossless or intra-frame frames, "
+            "or a higher quality, measure it",
+            stacklevel=3,
+        )
+    return term, disk_term
 
 
 def _block_check(
