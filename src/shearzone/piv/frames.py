@@ -655,7 +655,18 @@ class FrameSequence:
                     raise FrameError(f"{self.names[i]}: cannot decode this video frame")
                 with self._keep_lock:  # decoded here in order: a kept copy is let go
                     self._take(i)
-                yield self._checked(i, img, counts)
+                if i not in self._retain:
+                    yield self._checked(i, img, counts)
+                    continue
+                # a frame asked for after the pass (retain): kept, so that it is not sought
+                # again (a seek decodes from the key frame before it)
+                kept = self._checked(i, img, True)
+                if kept.base is not None or not kept.flags.owndata:
+                    kept = kept.copy()
+                kept.flags.writeable = False
+                with self._keep_lock:
+                    self._kept[i] = kept
+                yield kept if counts else np.array(kept, dtype=np.float32)
         finally:
             cap.release()
 

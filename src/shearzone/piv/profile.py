@@ -193,9 +193,12 @@ def measure_profile(
     # missing in time (FrameSequence.times); pairs are formed in time
     times = np.asarray(getattr(frames, "times", np.arange(n_frames)), dtype=np.int64)
     attrs["frames_missing"] = int(times[-1]) + 1 - n_frames
+    # an inter-frame coded video's first consecutive frames, for the encoder's skipped blocks
+    skip_idx = _skip_frames(frames, times, enabled=p.codec_hidden_check)
     if threaded and hasattr(frames, "retain"):
-        # the frames the jump check looks at after the pass: kept as the pass decodes them
-        frames.retain(candidate_frames(n_frames, times=times))
+        # the frames the jump check and the skip check look at after the pass: kept as the
+        # pass decodes them (a video sought frame by frame decodes from its key frame each time)
+        frames.retain(sorted(set(candidate_frames(n_frames, times=times)) | set(skip_idx)))
     with single_threaded(), Progress(n_frames, "piv", enabled=progress) as bar:
         acc = accumulate_rings(
             it, grid, n_frames, params=p, progress=bar, spectra=threaded, times=times
@@ -246,6 +249,17 @@ def measure_profile(
         dt_s=dt,
         r_max_mm=r_max,
         times=times,
+    )
+    shares = (
+        skip_shares(
+            frames_at(frames, skip_idx),
+            center_px=center_px,
+            mm_per_px=mm_per_px,
+            edges_mm=edges,
+            disk_mm=p.omega0_radius_mm,
+        )
+        if len(skip_idx) >= 2
+        else None
     )
     if hasattr(frames, "release"):
         frames.release()
@@ -307,15 +321,7 @@ def measure_profile(
             )
     attrs["grain_average_mm"] = float(kernel_mm)
     codec, codec_disk = _codec_hidden(
-        frames,
-        times,
-        attrs,
-        center_px=center_px,
-        mm_per_px=mm_per_px,
-        edges_mm=edges,
-        span_s=span,
-        disk_mm=p.omega0_radius_mm,
-        enabled=p.codec_hidden_check,
+        shares, attrs, mm_per_px=mm_per_px, edges_mm=edges, span_s=span, disk_mm=p.omega0_radius_mm
     )
     errors, errors_rings = _plus_texture(errors, codec), _plus_texture(errors_rings, codec)
     om0 = measure_omega0(
@@ -410,35 +416,33 @@ def skip_shares(
     return rings, float(pix[disk].mean()) if disk.any() else float("nan")
 
 
+def _skip_frames(frames: Any, times: np.ndarray, *, enabled: bool) -> list[int]:
+    """The frames the skip check reads: the first run of up to ``CODEC_SKIP_FRAMES``
+    consecutive in time, in an inter-frame coded video (none elsewhere)."""
+    if not (enabled and getattr(frames, "inter_frame", False)):
+        return []
+    i0, n = consecutive_run(times, CODEC_SKIP_FRAMES)
+    return list(range(i0, i0 + n)) if n >= 2 else []
+
+
 def _codec_hidden(
-    frames: Any,
-    times: np.ndarray,
+    shares: tuple[np.ndarray, float] | None,
     attrs: dict[str, Any],
     *,
-    center_px: tuple[float, float],
     mm_per_px: float,
     edges_mm: np.ndarray,
     span_s: float,
     disk_mm: float,
-    enabled: bool,
 ) -> tuple[np.ndarray | None, float]:
-    """In an inter-frame coded video, the error of the motion the encoder may have hidden in
-    each ring (rad/s; 0 where its blocks were not skipped) and in the central disk; records
-    ``codec_hidden_rings`` and ``codec_hidden_px``."""
+    """From the skip shares (:func:`skip_shares`; None: not an inter-frame coded video, or the
+    check is off), the error of the motion the encoder may have hidden in each ring (rad/s; 0
+    where its blocks were not skipped) and in the central disk; records ``codec_hidden_rings``
+    and ``codec_hidden_px``."""
     attrs["codec_hidden_rings"] = 0
     attrs["codec_hidden_px"] = 0.0
-    if not (enabled and getattr(frames, "inter_frame", False) and span_s > 0):
+    if shares is None or not span_s > 0:
         return None, 0.0
-    i0, n = consecutive_run(times, CODEC_SKIP_FRAMES)
-    if n < 2:
-        return None, 0.0
-    rings, disk = skip_shares(
-        frames_at(frames, range(i0, i0 + n)),
-        center_px=center_px,
-        mm_per_px=mm_per_px,
-        edges_mm=edges_mm,
-        disk_mm=disk_mm,
-    )
+    rings, disk = shares
     r_c = 0.5 * (edges_mm[:-1] + edges_mm[1:])
     skipped = np.nan_to_num(rings) > CODEC_SKIP_SHARE
     term = np.where(skipped, CODEC_HIDDEN_PX * mm_per_px / (span_s * r_c), 0.0)
