@@ -251,6 +251,14 @@ def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> Vi
     return VideoClock(t, period, None, note, key_frames)
 
 
+def _frozen(img: np.ndarray) -> np.ndarray:
+    """`img` as a kept frame: its own buffer (not a view into a larger decoded one), read-only."""
+    if img.base is not None or not img.flags.owndata:
+        img = img.copy()
+    img.flags.writeable = False
+    return img
+
+
 def _consecutive(ticks: np.ndarray) -> bool:
     """Ticks one common step apart throughout (0, 2, 4, ... as well as 0, 1, 2, ...)."""
     steps = np.diff(ticks)
@@ -577,10 +585,7 @@ class FrameSequence:
             with self._keep_lock:
                 retained = i in self._retain
                 if i not in self._kept and (retained or img.nbytes <= self._keep_bytes):
-                    if img.base is not None or not img.flags.owndata:
-                        img = img.copy()  # not a view into a larger decoded buffer
-                    img.flags.writeable = False
-                    self._kept[i] = img
+                    img = self._kept[i] = _frozen(img)
                     if not retained:
                         self._charged.add(i)
                         self._keep_bytes -= img.nbytes
@@ -660,10 +665,7 @@ class FrameSequence:
                     continue
                 # a frame asked for after the pass (retain): kept, so that it is not sought
                 # again (a seek decodes from the key frame before it)
-                kept = self._checked(i, img, True)
-                if kept.base is not None or not kept.flags.owndata:
-                    kept = kept.copy()
-                kept.flags.writeable = False
+                kept = _frozen(self._checked(i, img, True))
                 with self._keep_lock:
                     self._kept[i] = kept
                 yield kept if counts else np.array(kept, dtype=np.float32)
