@@ -166,14 +166,12 @@ def _block_scatter(
     scatter and the validity."""
     if not (pk.converged and np.isfinite(pk.shift_rad)):
         return LagEstimate(np.nan, np.nan, pk.strength, pk.ratio, False)
-    shifts = []
-    blocks = []
-    for phi, ok in zip(phis.tolist(), oks.tolist(), strict=True):
-        if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1):
-            shifts.append(phi)
-            blocks.append(phi)
-        else:
-            blocks.append(math.nan)
+    # each block's shift in time order, NaN for one not used (:func:`block_halves`)
+    blocks = [
+        phi if ok and abs(phi - pk.shift_rad) < np.pi / max(nk, 1) else math.nan
+        for phi, ok in zip(phis.tolist(), oks.tolist(), strict=True)
+    ]
+    shifts = [phi for phi in blocks if not math.isnan(phi)]
     nbk = len(shifts)
     if nbk >= 2:
         mean = math.fsum(shifts) / nbk
