@@ -19,10 +19,9 @@ cross-correlation function is determined in terms of r for temporally separated 
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -252,7 +251,8 @@ def measure_profile(
     )
     shares = (
         skip_shares(
-            frames_at(frames, skip_idx),
+            # one at a time: 24 float32 copies of a 2000 px frame would hold 384 MB
+            (frames_at(frames, [i])[0] for i in skip_idx),
             center_px=center_px,
             mm_per_px=mm_per_px,
             edges_mm=edges,
@@ -381,7 +381,7 @@ def measure_profile(
 
 
 def skip_shares(
-    images: Sequence[np.ndarray],
+    images: Iterable[np.ndarray],
     *,
     center_px: tuple[float, float],
     mm_per_px: float,
@@ -389,19 +389,23 @@ def skip_shares(
     disk_mm: float,
 ) -> tuple[np.ndarray, float]:
     """Per ring, and for the central disk, the share of pixels whose aligned 16 x 16 block
-    repeats bit for bit from one of `images` (consecutive frames) to the next, averaged over
-    the pairs: an inter-frame encoder's skipped blocks (sensor noise never repeats a block).
+    repeats bit for bit from one of `images` (consecutive frames, read one at a time) to the
+    next, averaged over the pairs: an inter-frame encoder's skipped blocks (sensor noise never
+    repeats a block).
 
     Returns ``(rings, disk)``: an array over the rings of `edges_mm` (NaN where a ring holds no
     pixel) and the disk's share within `disk_mm`.
     """
-    a = [np.asarray(x) for x in images]
-    h, w = a[0].shape[0] // 16 * 16, a[0].shape[1] // 16 * 16
+    it = (np.asarray(im) for im in images)
+    prev = next(it)
+    h, w = prev.shape[0] // 16 * 16, prev.shape[1] // 16 * 16
     share = np.zeros((h // 16, w // 16))
-    for x, y in itertools.pairwise(a):
-        eq = x[:h, :w] == y[:h, :w]
+    pairs = 0
+    for cur in it:
+        eq = prev[:h, :w] == cur[:h, :w]
         share += eq.reshape(h // 16, 16, w // 16, 16).all(axis=(1, 3))
-    share /= max(len(a) - 1, 1)
+        prev, pairs = cur, pairs + 1
+    share /= max(pairs, 1)
     pix = np.repeat(np.repeat(share, 16, axis=0), 16, axis=1)
     yy, xx = np.mgrid[0:h, 0:w]
     r = np.hypot(xx - center_px[0], yy - center_px[1]) * mm_per_px
