@@ -8,7 +8,6 @@ of rings beyond 3 sigma on the independent renderer's smooth bottom, with no war
 
 from __future__ import annotations
 
-import re
 import shutil
 import warnings
 from pathlib import Path
@@ -141,8 +140,79 @@ def test_most_frames_lost_is_refused_with_the_reason(film: Path, tmp_path: Path)
             run_piv(cut, progress=False)
 
 
+def test_a_whole_film_is_on_time(film: Path) -> None:
+    """No frame of a whole film is read off its time (the rings that move are asked)."""
+    ds = run_piv(film, progress=False)
+    assert ds.attrs["timing_check_rings"] >= 2
+    assert ds.attrs["frames_retimed"] == 0 and ds.attrs["frames_off_time"] == 0
+
+
+def _renamed(src: Path, dst: Path) -> list[Path]:
+    """The frames of `src` copied to `dst` as x00000.png, ...: names that hide any gap."""
+    dst.mkdir()
+    shutil.copy(src / "experiment.toml", dst)
+    shutil.copy(src / "truth.nc", dst)
+    frames = sorted(src.glob("frame_*.png"))
+    for j, f in enumerate(frames):
+        shutil.copy(f, dst / f"x{j:05d}.png")
+    return sorted(dst.glob("x*.png"))
+
+
+def _timing_warnings(said) -> list[str]:
+    return [str(w.message) for w in said if "not evenly spaced in time" in str(w.message)]
+
+
+def test_a_lost_frame_the_names_hide_is_read_from_the_motion(film: Path, tmp_path: Path) -> None:
+    """Frames 12, 24 and 25 deleted and the rest renamed without a gap (as in a video): the
+    motion between the frames beside each gap reads two or three frames' worth, and the film
+    is measured again with every frame at that time: as honest as the whole film. Read as
+    consecutive, 43 % of rings were beyond 3 sigma (be720ce)."""
+    cut = tmp_path / "cut"
+    shutil.copytree(film, cut)
+    names = sorted(cut.glob("frame_*.png"))
+    for k in (12, 24, 25):
+        names[k].unlink()
+    hidden = tmp_path / "hidden"
+    _renamed(cut, hidden)
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        ds = run_piv(hidden, progress=False)
+    timing = _timing_warnings(said)
+    assert len(timing) == 1 and "from x00011.png to x00012.png" in timing[0]
+    assert "measured again" in timing[0]
+    assert ds.attrs["frames_missing"] == 3  # the gaps, as read from the motion
+    assert ds.attrs["frames_retimed"] == 45 - 12
+    assert ds.attrs["frames_off_time"] == 0
+    assert beyond_3_sigma(ds, hidden) <= 0.05
+
+
+def test_a_stalled_camera_is_read_from_the_motion(film: Path, tmp_path: Path) -> None:
+    """A copy of frame 20 inserted after it, every later frame renumbered (a camera that
+    stalled: the frames after it are a frame late). The copy did not move, and the next frame
+    moved one frame's worth: the copy is left out, and the film reads as the whole one."""
+    stall = tmp_path / "stall"
+    stall.mkdir()
+    shutil.copy(film / "experiment.toml", stall)
+    shutil.copy(film / "truth.nc", stall)
+    frames = sorted(film.glob("frame_*.png"))
+    order = [*frames[:21], frames[20], *frames[21:]]
+    for j, f in enumerate(order):
+        shutil.copy(f, stall / f"frame_{j:06d}.png")
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        ds = run_piv(stall, progress=False)
+    timing = _timing_warnings(said)
+    assert len(timing) == 1 and "moved 0 frames' worth" in timing[0]
+    assert ds.attrs["frames_repeated"] == 1
+    assert ds.attrs["n_frames"] == 48 and ds.attrs["frames_missing"] == 0
+    assert beyond_3_sigma(ds, stall) <= 0.05
+
+
 def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:
-    """A frame overwritten by the one before it (a camera's repeat) is said, in one warning."""
+    """A frame overwritten by the one before it (a camera's repeat in place of a lost frame):
+    the copy did not move, and the next frame moved two frames' worth; the copy is left out
+    (a frame missing in time). Before the timing check (e569dfb) this film warned of the repeat
+    and kept it (frames_missing 0)."""
     rep = tmp_path / "repeat"
     shutil.copytree(film, rep)
     names = sorted(rep.glob("frame_*.png"))
@@ -150,14 +220,16 @@ def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:
     with warnings.catch_warnings(record=True) as said:
         warnings.simplefilter("always")
         ds = run_piv(rep, progress=False)
-    told = [str(w.message) for w in said if "repeat the one before" in str(w.message)]
-    assert len(told) == 1 and re.search(r"1 frame\(s\) repeat .*frame_000021\.png", told[0])
-    assert "encoder" not in told[0]  # a folder's frames are coded one by one
+    timing = _timing_warnings(said)
+    assert len(timing) == 1 and "from frame_000020.png to frame_000021.png" in timing[0]
     assert ds.attrs["frames_repeated"] == 1
-    assert ds.attrs["frames_missing"] == 0
+    assert ds.attrs["frames_missing"] == 1 and ds.attrs["n_frames"] == 47
+    assert beyond_3_sigma(ds, rep) <= 0.05
     # in an inter-frame coded video an encoder repeats frames too (H.264 of a still surface,
-    # 2026-12-24: 9 of 20 films), and the warning says so. OpenCV's mp4v writer does not repeat
-    # a frame bit for bit, so the same frames stand in, told to be such a video's
+    # 2026-12-24: 9 of 20 films), and the timing is not read there (a key frame reads as a
+    # lost frame): the repeat is reported, and the warning says what an encoder does. OpenCV's
+    # mp4v writer does not repeat a frame bit for bit, so the same frames stand in, told to be
+    # such a video's
     seq = FrameSequence(rep)
     seq.inter_frame = True
     with warnings.catch_warnings(record=True) as said:
@@ -173,6 +245,7 @@ def test_a_repeated_frame_is_reported(film: Path, tmp_path: Path) -> None:
     told = [str(w.message) for w in said if "repeat the one before" in str(w.message)]
     assert ds.attrs["frames_repeated"] == 1 and len(told) == 1
     assert "the encoder may also have repeated a frame" in told[0]
+    assert ds.attrs["timing_check_rings"] == 0
 
 
 # --- videos: the container's frame times -----------------------------------------------------
@@ -311,3 +384,22 @@ def test_a_videos_lost_frames_are_measured_in_time(film: Path, tmp_path: Path) -
     assert ds.attrs["block_error_factor"] > 1.0
     assert any("blocks of pairs share errors" in str(w.message) for w in said)
     assert beyond_3_sigma(ds, film) <= 0.05
+
+
+def test_a_repeat_the_motion_cannot_read_is_reported(tmp_path: Path) -> None:
+    """Where nothing moves enough to read the timing (a still surface), an exact repeat is
+    reported, in one warning."""
+    still = tmp_path / "still"
+    synthesize(
+        still,
+        ErfProfile(R_s_mm=60.0, delta_mm=8.0, amplitude=0.0),
+        camera=Camera(size_px=(400, 400)),
+        n_frames=30,
+        seed=6,
+    )
+    names = sorted(still.glob("frame_*.png"))
+    shutil.copy(names[10], names[11])
+    with pytest.warns(UserWarning, match=r"1 frame\(s\) repeat .*frame_000011\.png"):
+        ds = run_piv(still, progress=False)
+    assert ds.attrs["frames_repeated"] == 1
+    assert ds.attrs["timing_check_rings"] < 2

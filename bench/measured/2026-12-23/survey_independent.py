@@ -143,6 +143,9 @@ def read(folder: Path, truth, *, auto: bool) -> dict[str, Any]:
         beyond3=float(np.mean(np.abs(z[sel]) > 3)) if sel.any() else None,
         beyond_r=[float(x) for x in r[sel & (np.abs(z) > 3)]],
     )
+    for key in ("timing_check_rings", "frames_retimed", "frames_missing", "frames_repeated"):
+        if key in ds.attrs:  # attributes of the code that wrote them (absent from older code)
+            row[key] = int(ds.attrs[key])
     return row
 
 

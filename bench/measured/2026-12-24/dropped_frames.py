@@ -129,6 +129,10 @@ def main() -> None:
                 "n_rings",
                 "warnings",
                 "error",
+                "timing_check_rings",
+                "frames_retimed",
+                "frames_missing",
+                "t",
             )
             print(json.dumps({k: row.get(k) for k in keep}, default=float), flush=True)
             shutil.rmtree(folder, ignore_errors=True)

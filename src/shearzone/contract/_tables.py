@@ -290,6 +290,30 @@ PIV = FileContract(
             "positive",
             False,
         ),
+        Attribute(
+            "timing_check_rings",
+            "1",
+            "rings whose motion could read the time between the frames (under 2: the timing was "
+            "not checked)",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "frames_retimed",
+            "1",
+            "frames the motion read off their time (a lost frame, a stall), measured again at "
+            "the time it reads (a warning says so)",
+            "nonneg",
+            False,
+        ),
+        Attribute(
+            "frames_off_time",
+            "1",
+            "frames the motion still reads off their time in this measurement (0 unless it "
+            "could not be measured again; a warning says so)",
+            "nonneg",
+            False,
+        ),
     ),
 )
 

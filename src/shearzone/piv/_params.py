@@ -160,6 +160,11 @@ class PivParams:
         ``CODEC_SKIP_SHARE`` of consecutive frames an error term for the motion it may have
         hidden, ``CODEC_HIDDEN_PX`` over the film (H.264 at CRF 23 carried up to 0.06-0.07 px
         of slow motion short, 2026-12-24).
+    timing_check : bool
+        Read from the motion whether frames are off their time (a frame the camera lost, a
+        stall: :mod:`shearzone.piv.timing`), and where so measure again with each frame at
+        the time its motion reads. Not in an inter-frame coded video (its key frames read as
+        lost frames there).
     omega0_radius_mm : float
         Radius of the central disk that defines omega0 (mm); 5 mm as in the paper.
     omega0_taper_mm : float
@@ -200,6 +205,7 @@ class PivParams:
     sampling_scatter: bool = True
     block_check: bool = True
     codec_hidden_check: bool = True
+    timing_check: bool = True
     omega0_radius_mm: float = OMEGA0_RADIUS_MM
     omega0_taper_mm: float = 2.0
     refine_center: bool = True
@@ -284,6 +290,7 @@ class PivParams:
         _check(
             isinstance(self.codec_hidden_check, bool), "codec_hidden_check must be True or False"
         )
+        _check(isinstance(self.timing_check, bool), "timing_check must be True or False")
         _check(
             isinstance(self.omega0_taper_mm, int | float)
             and 0 <= self.omega0_taper_mm < 2 * self.omega0_radius_mm,

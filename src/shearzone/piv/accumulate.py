@@ -13,7 +13,7 @@ the first frame of a future pair are kept, so memory does not grow with the vide
 from __future__ import annotations
 
 import threading
-from collections.abc import Iterable, Iterator
+from collections.abc import Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 
@@ -253,6 +253,12 @@ class RingAccumulator:
     repeats : tuple of int
         Frames (indices) whose ring spectra are exactly those of the frame before them: a
         frame the camera repeated (the cell's image bit for bit the same).
+    probe_rings : tuple of int
+        Rings whose spectrum is kept for every frame (``probe_rings`` of
+        :func:`accumulate_rings`).
+    probe_spectra : ndarray of complex64, shape (n_frames, sum of n_k over probe_rings)
+        Each frame's angular spectrum of each probe ring, summed over the ring's polar rows
+        (flat, ring after ring): any pair's own correlation, for :mod:`~shearzone.piv.timing`.
     """
 
     grid: RingGrid
@@ -263,6 +269,8 @@ class RingAccumulator:
     power: np.ndarray
     n_frames: int
     repeats: tuple[int, ...] = ()
+    probe_rings: tuple[int, ...] = ()
+    probe_spectra: np.ndarray | None = None
 
 
 def accumulate_rings(
@@ -275,6 +283,7 @@ def accumulate_rings(
     spectra: bool = False,
     odd_rows: bool = True,
     times: np.ndarray | None = None,
+    probe_rings: Sequence[int] = (),
 ) -> RingAccumulator:
     """Accumulate the ensemble ring cross-spectra of a frame sequence (one pass, lazily).
 
@@ -301,6 +310,9 @@ def accumulate_rings(
         :attr:`~shearzone.piv.frames.FrameSequence.times`). Lags and pairs are in time: a pair
         whose earlier frame is missing (a gap in the times) is not formed. Default:
         consecutive.
+    probe_rings : sequence of int
+        Rings whose row-summed spectrum is also kept for every frame (``probe_spectra``): a
+        few, for the timing check (:mod:`~shearzone.piv.timing`).
 
     Returns
     -------
@@ -365,6 +377,18 @@ def accumulate_rings(
     work = np.empty(grid.map_x.shape, dtype=np.float32)
     repeats: list[int] = []
     probe = max(1, grid.n_spec // PROBE)
+    # the probe rings' rows in the spectra (contiguous per ring), and each ring's place in
+    # probe_spectra
+    probe_rings = tuple(int(r) for r in probe_rings)
+    spans = [
+        (
+            int(grid.spec_offset[grid.row_start[r]]),
+            int(grid.row_start[r + 1] - grid.row_start[r]),
+            int(grid.n_k[r]),
+        )
+        for r in probe_rings
+    ]
+    probe_spectra = np.zeros((n_frames, sum(nk for _, _, nk in spans)), np.complex64)
     i = -1
     for i, frame in enumerate(frames):
         if i >= n_frames:
@@ -383,6 +407,10 @@ def accumulate_rings(
         if prev is not None and np.array_equal(store[sb, ::probe], store[prev, ::probe]):
             if np.array_equal(store[sb], store[prev]):
                 repeats.append(i)
+        if spans:
+            probe_spectra[i] = np.concatenate(
+                [store[sb, o : o + nr * nk].reshape(nr, nk).sum(axis=0) for o, nr, nk in spans]
+            )
         slots, targets = [], []
         for li, (lag, step, npl) in enumerate(sched):
             tp = t - lag
@@ -413,4 +441,6 @@ def accumulate_rings(
         power=power / n_frames,
         n_frames=n_frames,
         repeats=tuple(repeats),
+        probe_rings=probe_rings,
+        probe_spectra=probe_spectra if spans else None,
     )

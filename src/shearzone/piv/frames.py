@@ -476,6 +476,42 @@ class FrameSequence:
         """Frames missing in time within the selection (``times[-1] + 1 - n``)."""
         return int(self.times[-1]) + 1 - len(self.times)
 
+    def subset(self, keep: Sequence[int], times: Sequence[int]) -> FrameSequence:
+        """The frames `keep` of this selection, at `times`: a new sequence on the same source.
+
+        Parameters
+        ----------
+        keep : sequence of int
+            Frames of this selection, increasing, the first one 0.
+        times : sequence of int
+            Their times (frames of the sequence: 0, then increasing).
+
+        Returns
+        -------
+        FrameSequence
+            Nothing is decoded again for frame 0; no other kept frame is carried over.
+        """
+        keep = [int(i) for i in keep]
+        t = np.array(times, dtype=np.int64)
+        if not keep or keep[0] != 0 or np.any(np.diff(keep) <= 0) or keep[-1] >= len(self):
+            raise InputError(f"internal: a subset must start at frame 0 and increase, got {keep}")
+        if t.shape != (len(keep),) or t[0] != 0 or np.any(np.diff(t) <= 0):
+            raise InputError(f"internal: subset times must increase from 0, got {t[:5]}...")
+        new = object.__new__(FrameSequence)
+        new.__dict__.update(self.__dict__)
+        new._indices = [self._indices[i] for i in keep]
+        new.files = [self.files[i] for i in keep] if self.files else []
+        new.names = [self.names[i] for i in keep]
+        new.times = t
+        new.times.flags.writeable = False
+        new._kept = {}
+        new._decoded = {}
+        new._keep_bytes = 0
+        new._keep_lock = threading.Lock()
+        new._retain = frozenset()
+        new._charged = set()
+        return new
+
     def _read_raw(self, i: int) -> np.ndarray:
         if self._video and not self._seek_by_index:
             got = self._decoded.pop(i, None)

@@ -48,6 +48,7 @@ from .quantised import (
 )
 from .rings import RingProfile, block_halves, measure_rings, rotation_sense
 from .spectrum import TextureSpectrum, texture_spectrum_or_none
+from .timing import check_timing
 from .uncertainty import RingErrors, ring_errors
 
 __all__ = ["measure_profile"]
@@ -101,6 +102,7 @@ def measure_profile(
     scale_rel_err: float = 0.0,
     axis_err_px: float = 0.0,
     spectrum: TextureSpectrum | None = None,
+    retime: bool = True,
 ) -> xr.Dataset:
     """Measure omega(r) and omega0 from a sequence of grey frames with a known axis and scale.
 
@@ -142,6 +144,12 @@ def measure_profile(
         ``prefilter_sigma_used_px``. The grain diameter it implies is the width of the radial
         average over a grain (``params.grain_average``), recorded in ``grain_average_mm``
         (0: no average, grains at most two rings wide).
+    retime : bool
+        Where the motion of consecutive frames reads some frames off their time (a frame the
+        camera lost, or repeated while it stalled: :mod:`~shearzone.piv.timing`), measure
+        again with each frame at the time its motion reads, leaving repeats out (a
+        :class:`~shearzone.piv.frames.FrameSequence` only; a warning says so, and
+        ``frames_retimed`` counts the frames moved). Otherwise, or with False, warn.
 
     Returns
     -------
@@ -200,16 +208,85 @@ def measure_profile(
         frames.retain(sorted(set(candidate_frames(n_frames, times=times)) | set(skip_idx)))
     with single_threaded(), Progress(n_frames, "piv", enabled=progress) as bar:
         acc = accumulate_rings(
-            it, grid, n_frames, params=p, progress=bar, spectra=threaded, times=times
+            it,
+            grid,
+            n_frames,
+            params=p,
+            progress=bar,
+            spectra=threaded,
+            times=times,
+            probe_rings=(
+                _probe_rings(grid, n_frames)
+                if p.timing_check and not getattr(frames, "inter_frame", False)
+                else ()
+            ),
         )
     dt = frame_step / fps
     rings = measure_rings(acc, dt_s=dt, params=p)
+    attrs.setdefault("frames_repeated", len(acc.repeats))  # a second pass keeps the first count
+    names = getattr(frames, "names", None) or [f"frame {i}" for i in range(n_frames)]
+    # the frames' timing, read from the motion (not in an inter-frame coded video: its key
+    # frames carry motion the frames between them kept short, and read as a frame lost)
+    timing = check_timing(
+        acc,
+        rings.omega_img,
+        rings.valid,
+        rings.texture.weights,
+        dt_s=dt,
+        times=times,
+        mm_per_px=mm_per_px,
+    )
+    read = timing.read_steps
+    off = np.cumsum(read - timing.expected)  # frames i + 1 off the time they were given
+    attrs["timing_check_rings"] = int(timing.n_rings)
+    if timing.out_of_step.size:
+        j = int(timing.out_of_step[0])
+        said = (
+            f"the frames are not evenly spaced in time: from {names[j]} to {names[j + 1]} the "
+            f"texture moved {read[j]} frames' worth, not {timing.expected[j]} "
+            f"({timing.out_of_step.size} such pair(s); {np.count_nonzero(off)} frame(s) off "
+            "their time): a frame lost (more) or repeated (none) there"
+        )
+        if retime and hasattr(frames, "subset") and np.any(off != 0):
+            # each frame at the time its motion reads; a frame that did not move from the one
+            # before it (a repeat) is left out
+            keep = [0, *(int(i) + 1 for i in np.flatnonzero(read > 0))]
+            t_read = np.concatenate(([0], np.cumsum(read)))[keep]
+            warnings.warn(
+                f"{said}; measured again with each frame at the time its motion reads "
+                f"({np.count_nonzero(off)} frame(s) moved in time, {n_frames - len(keep)} "
+                "repeat(s) left out)",
+                stacklevel=2,
+            )
+            if hasattr(frames, "release"):
+                frames.release()
+            return measure_profile(
+                frames.subset(keep, t_read),
+                fps=fps,
+                omega_drive=omega_drive,
+                center_px=center_px,
+                mm_per_px=mm_per_px,
+                cell_radius_mm=cell_radius_mm,
+                grain_diameter_mm=grain_diameter_mm,
+                frame_step=frame_step,
+                params=params,
+                attrs={**attrs, "frames_retimed": int(np.count_nonzero(off))},
+                progress=progress,
+                scale_rel_err=scale_rel_err,
+                axis_err_px=axis_err_px,
+                spectrum=spectrum,
+                retime=False,
+            )
+        warnings.warn(
+            f"{said}; omega is biased where frames are off their time: measure the frames "
+            "before and after it apart (--start/--stop)",
+            stacklevel=2,
+        )
+    attrs["frames_off_time"] = int(np.count_nonzero(off))
+    attrs.setdefault("frames_retimed", 0)
     _report(rings, inside=acc.grid.inside, min_contrast=p.min_contrast)
     rings, block_factor = _block_check(rings, frames, attrs, enabled=p.block_check)
-    attrs["frames_repeated"] = len(acc.repeats)
-    if acc.repeats and len(acc.repeats) < n_frames - 1:
-        names = getattr(frames, "names", None)
-        first = names[acc.repeats[0]] if names else f"frame {acc.repeats[0]}"
+    if acc.repeats and len(acc.repeats) < n_frames - 1 and timing.n_rings < 2:
         coder = (
             "; in this inter-frame coded video the encoder may also have repeated a frame "
             "that barely changed (a still or slow surface): no camera fault, but such an "
@@ -219,10 +296,10 @@ def measure_profile(
         )
         warnings.warn(
             f"{len(acc.repeats)} frame(s) repeat the one before them exactly (the first: "
-            f"{first}): a camera that repeated a frame in place of a lost one kept the time, and "
-            "that costs little; if it stalled there instead and the frames after it are late, "
-            "omega is biased: measure the frames before and after it apart (--start/--stop)"
-            + coder,
+            f"{names[acc.repeats[0]]}), and the motion is too slow or faint to tell whether the "
+            "frames after it are late: a camera that repeated a frame in place of a lost one "
+            "kept the time, which costs little; if it stalled there, omega is biased: measure "
+            "the frames before and after it apart (--start/--stop)" + coder,
             stacklevel=2,
         )
     err_kw = dict(
@@ -565,6 +642,26 @@ def _frozen_disk(om0: Omega0, *, span_s: float, mm_per_px: float, radius_mm: flo
         return None
     moved = float(lag_shift_px(w, radius_mm, span_s, mm_per_px=mm_per_px))
     return moved if moved < FROZEN_DISK_PX else None
+
+
+#: Rings that keep every consecutive pair's cross-spectrum for the timing check, and the most
+#: memory they may take.
+TIMING_PROBE_RINGS = 8
+TIMING_PROBE_BYTES = 256 * 2**20
+
+
+def _probe_rings(grid, n_frames: int) -> tuple[int, ...]:
+    """Rings for the timing check (:mod:`.timing`): up to ``TIMING_PROBE_RINGS`` rings inside
+    the frame from 5 mm out, evenly spread over them, as many as ``TIMING_PROBE_BYTES``
+    allow."""
+    cand = np.flatnonzero(grid.inside & (grid.centers_mm >= 5.0))
+    if cand.size == 0:
+        return ()
+    pick = np.unique(np.linspace(0, cand.size - 1, TIMING_PROBE_RINGS).round().astype(int))
+    rings = [int(cand[i]) for i in pick]
+    while rings and 8 * n_frames * sum(int(grid.n_k[r]) for r in rings) > TIMING_PROBE_BYTES:
+        rings = rings[1::2] if len(rings) > 2 else []
+    return tuple(rings)
 
 
 def _report(rings: RingProfile, *, inside: np.ndarray, min_contrast: float) -> None:
