@@ -15,6 +15,7 @@ unchanged; the damage is the camera's):
 One JSON row per film and variant: `survey_independent.read`'s numbers (ring z, the share of
 valid rings beyond 3 sigma, omega0's z, warnings) or the refusal.
 
+``--naming numbered,unnumbered`` reads each damaged copy under both namings (one render).
 ``--naming unnumbered``: each (damaged) folder's frames renamed ``x00000.png ...`` in order, so
 that the names say nothing of a gap (as in a video); ``--naming mp4``: the damaged frames
 written as one mp4v video (`footage.mp4`, the renderer's fps), read as a video. Run 2026-12-24
@@ -95,18 +96,21 @@ def main() -> None:
         k = args.index("--naming")
         naming = args[k + 1]
         del args[k : k + 2]
+    namings = naming.split(",")  # several: each damaged copy read under each naming
     seed0, n = int(args[0]), int(args[1])
     root = Path(args[2]) if len(args) > 2 else Path("dropped_films")
     for seed in range(seed0, seed0 + n):
         c, _auto, drawn = S.easy_case(seed)
         base = root / f"f{seed}"
         truth = F.render_case(c, base)
-        for kind in ("full", "drop1", "drop3", "repeat1", "shift1"):
+        for kind, name_as in (
+            (k, nm) for k in ("full", "drop1", "drop3", "repeat1", "shift1") for nm in namings
+        ):
             row: dict[str, Any] = dict(seed=seed, variant=kind, frames=c.n_frames, **drawn)
-            folder = root / f"f{seed}_{kind}"
+            folder = root / f"f{seed}_{kind}_{name_as}"
             damage(base, folder, kind)
-            rename(folder, naming, c.fps)
-            row["naming"] = naming
+            rename(folder, name_as, c.fps)
+            row["naming"] = name_as
             t0 = time.time()
             try:
                 row.update(S.read(folder, truth, auto=False))
