@@ -403,3 +403,30 @@ def test_a_repeat_the_motion_cannot_read_is_reported(tmp_path: Path) -> None:
         ds = run_piv(still, progress=False)
     assert ds.attrs["frames_repeated"] == 1
     assert ds.attrs["timing_check_rings"] < 2
+
+
+def test_the_boundary_fit_is_the_least_squares_one() -> None:
+    """The banded normal equations of the timing check give the dense least-squares steps: two
+    opposite steps side by side (a repeat in place of a lost frame) and a lone one, read from
+    pairs at lags 1-8 with 0.05 frame of noise, come back within 0.2 frame (4 sigma of one
+    boundary fitted from the lag-1 pair alone; the other lags only tighten it)."""
+    from shearzone.piv.timing import _boundary_steps
+
+    rng = np.random.default_rng(1)
+    n = 40
+    steps = np.zeros(n - 1)
+    steps[[20, 21, 30]] = [-1.0, 1.0, 1.0]
+    series = []
+    for lag, sig in ((1, 0.05), (2, 0.08), (4, 0.05), (8, 0.1)):
+        e = np.array([steps[t : t + lag].sum() for t in range(n - lag)])
+        series.append((lag, e + rng.normal(0.0, sig, e.size), sig))
+    fitted, info = _boundary_steps(series, n)
+    dense = np.zeros((n - 1, n - 1))
+    rhs = np.zeros(n - 1)
+    for lag, e, sig in series:
+        for t, et in enumerate(e):
+            dense[t : t + lag, t : t + lag] += 1 / sig**2
+            rhs[t : t + lag] += et / sig**2
+    np.testing.assert_allclose(fitted, np.linalg.solve(dense, rhs), atol=1e-6)
+    np.testing.assert_allclose(info, np.diag(dense))
+    np.testing.assert_allclose(fitted, steps, atol=0.2)

@@ -16,18 +16,23 @@ correlation evaluated at ``m s`` for whole m about the time its frames' times sa
 m, refined by a parabola through its neighbours, is the time that pair spans, in frames, and
 ``e = that - E`` its excess. A fast ring reads each pair's e as a whole number; a slow one
 reads it with noise, so one pair cannot show a lost frame, but every pair that spans the loss
-carries it: at each boundary g between two frames the excess of the pairs spanning g, less that
-of the pairs just beside them (which a change of the drive's speed moves as well, and a lost
-frame does not), is averaged over the rings and lags, weighted by each series' robust scatter.
-That is a step detector of the frames' times, and its noise is read off the boundaries
-themselves (their robust scatter: pairs that share frames are not independent, and that makes
-no claim of independence). A step is taken where it stands ``MIN_STEP_Z`` of that scatter clear
-and lies within ``INTEGER_TOL`` of a whole, non-zero number of frames; the strongest first,
-then the next, with the pairs it explains set right.
+carries it. So the time each boundary g between two frames adds beyond the expected is fitted
+by weighted least squares to every pair's excess (a pair spans the boundaries between its two
+frames; the normal matrix is banded, its width the longest lag), each (ring, lag) series
+weighted by its robust scatter. A change of the drive's speed adds a little at every boundary
+after it, not a whole frame at one. The fit's noise is read off the boundaries themselves:
+each boundary's step over its nominal error, scaled by their robust scatter (pairs that share
+frames are not independent, so the nominal errors are not trusted alone). A step is a frame
+lost (or, negative, a stall's repeat) where it stands ``MIN_STEP_Z`` of that error clear and
+lies within ``INTEGER_TOL`` of a whole, non-zero number of frames.
 
-A still film, or one too slow for a one-frame step to stand ``MIN_STEP_Z + 2`` scatters clear,
-is not checked (``n_rings`` 0). Not for inter-frame coded video: there a key frame carries
-motion the frames before it kept short, and reads as a lost frame (2026-12-24, mp4v).
+A still film, one too slow for a one-frame step to stand ``MIN_STEP_Z + 2`` errors clear, or
+one shorter than ``MIN_FRAMES``, is not checked (``n_rings`` 0). Not for inter-frame coded
+video: there a key frame carries motion the frames before it kept short, and reads as a lost
+frame (2026-12-24, mp4v). Measured on fresh films of the independent renderer (2026-12-24,
+``bench/measured/2026-12-24/timing_steps_criteria.md``): of 80 damaged moving films (a frame
+lost, three, a repeat, a stall; numbered and not), 79 resolved and read at most 1.1 % of rings
+beyond 3 sigma; not resolved, a 38-frame smooth film with three frames lost.
 """
 
 from __future__ import annotations
