@@ -210,9 +210,14 @@ def check_timing(
     fin = np.isfinite(est) & (info > 0)
     if fin.sum() < 8:
         return none
-    # each boundary's fitted step over its nominal error, scaled to the scatter the boundaries
-    # show (pairs that share frames are not independent); a floor of 0.02 frame where the
-    # rings read whole frames exactly
+    # a frame lost makes the motion measured too fast by the share lost, so every pair reads
+    # short by that share of its lag: a uniform step at every boundary, which is not a frame
+    # off its time (measured: -0.1 frame a boundary with 3 of 38 frames lost). Steps are
+    # read over the boundaries' median
+    est = est - float(np.median(est[fin]))
+    # each boundary's step over its nominal error, scaled to the scatter the boundaries show
+    # (pairs that share frames are not independent); a floor of 0.02 frame where the rings
+    # read whole frames exactly
     r = est * np.sqrt(np.where(fin, info, 0.0))
     c = 1.4826 * float(np.median(np.abs(r[fin])))
     se_eff = np.maximum(c / np.sqrt(np.where(fin, info, np.inf)), FLOOR_FRAMES)
