@@ -24,15 +24,18 @@ after it, not a whole frame at one. The fit's noise is read off the boundaries t
 each boundary's step over its nominal error, scaled by their robust scatter (pairs that share
 frames are not independent, so the nominal errors are not trusted alone). A step is a frame
 lost (or, negative, a stall's repeat) where it stands ``MIN_STEP_Z`` of that error clear and
-lies within ``INTEGER_TOL`` of a whole, non-zero number of frames.
+lies within ``INTEGER_TOL`` of a whole, non-zero number of frames, over the boundaries' median:
+a lost frame makes the measured motion fast by the share lost, so every pair reads short by
+that share of its lag, a small uniform step at every boundary.
 
 A still film, one too slow for a one-frame step to stand ``MIN_STEP_Z + 2`` errors clear, or
 one shorter than ``MIN_FRAMES``, is not checked (``n_rings`` 0). Not for inter-frame coded
 video: there a key frame carries motion the frames before it kept short, and reads as a lost
 frame (2026-12-24, mp4v). Measured on fresh films of the independent renderer (2026-12-24,
-``bench/measured/2026-12-24/timing_steps_criteria.md``): of 80 damaged moving films (a frame
-lost, three, a repeat, a stall; numbered and not), 79 resolved and read at most 1.1 % of rings
-beyond 3 sigma; not resolved, a 38-frame smooth film with three frames lost.
+``bench/measured/2026-12-24/timing_steps_criteria.md`` and ``timing_baseline_criteria.md``):
+of 200 damaged moving films (a frame lost, three, a repeat, a stall; numbered and not), 191
+resolved and read at most 1.1 % of rings beyond 3 sigma; not resolved, the slowest smooth
+bottoms (a 39-frame film of amplitude 0.016: up to 43 % beyond with three frames lost).
 """
 
 from __future__ import annotations
