@@ -182,6 +182,31 @@ def test_video_file(tmp_path: Path) -> None:
     np.testing.assert_allclose(vals, [0, 80, 160], atol=6)
 
 
+def test_an_inter_frame_videos_frames_are_read_in_runs(tmp_path: Path) -> None:
+    """In an inter-frame coded video a seek decodes from the key frame before it, so frames
+    asked for together are decoded in runs from one seek each (H.264 of 200 frames at 1000 px
+    with one key frame: run_piv's order check 17 s -> 3 s, 2026-12-24). They are the frames
+    one seek each gives, in the order asked."""
+    path = tmp_path / "clip.mp4"
+    writer = cv2.VideoWriter(str(path), cv2.VideoWriter_fourcc(*"mp4v"), 30.0, (64, 48))
+    if not writer.isOpened():
+        pytest.skip("no mp4v encoder in this OpenCV build")
+    rng = np.random.default_rng(3)
+    texture = cv2.GaussianBlur(rng.uniform(0, 255, (48, 120)).astype(np.float32), (0, 0), 2.0)
+    for t in range(40):  # a texture that moves a pixel a frame: predicted frames between keys
+        frame = np.clip(texture[:, t : t + 64], 0, 255).astype(np.uint8)
+        writer.write(cv2.cvtColor(frame, cv2.COLOR_GRAY2BGR))
+    writer.release()
+    frames = FrameSequence(path)
+    if not frames.inter_frame:
+        pytest.skip("this OpenCV build wrote key frames only")
+    assert frames._gop == 12  # OpenCV's mp4v writer keys every 12th frame
+    asked = [33, 2, 3, 4, 17, 39, 3, 18, 0]
+    one_by_one = [FrameSequence(path)[i] for i in asked]
+    for got, want in zip(frames.read_frames(asked, workers=2), one_by_one, strict=True):
+        np.testing.assert_array_equal(got, want)
+
+
 @pytest.mark.parametrize("prefetch", [0, 4])
 def test_counts_are_the_decoded_integers(
     tmp_path: Path, rng: np.random.Generator, prefetch: int

@@ -180,6 +180,15 @@ class VideoClock:
         return self.key_frames is not None and not bool(np.all(self.key_frames))
 
 
+def _group_of_pictures(clock: VideoClock) -> int:
+    """Frames from one key frame to the next (the median spacing of the key-frame packets; the
+    whole video where it has one key frame)."""
+    keys = np.flatnonzero(clock.key_frames)
+    if keys.size < 2:
+        return max(1, int(clock.key_frames.size))
+    return max(1, int(np.median(np.diff(keys))))
+
+
 def video_clock(path: str | os.PathLike[str], *, fps: float | None = None) -> VideoClock | None:
     """The frame times recorded in a video's container, read without decoding, or None.
 
@@ -409,6 +418,7 @@ class FrameSequence:
             clock = video_clock(self.source, fps=fps)
             self.clock_note = "" if clock is None else clock.note
             self.inter_frame = clock is not None and clock.inter_frame
+            self._gop = _group_of_pictures(clock) if self.inter_frame else 1
             # OpenCV seeks a video by time (the index over the container's mean rate): right
             # where every frame is one period after the one before; elsewhere (frames lost, a
             # rate that changed) a seek lands on other frames than asked for, and frames are
@@ -438,6 +448,7 @@ class FrameSequence:
             self.video_fps = None
             self.clock_note = ""
             self.inter_frame = False
+            self._gop = 1
             self._seek_by_index = True
             self._decoded = {}
             self.files, times, self.numbering_note = _select_in_time(
@@ -513,9 +524,12 @@ class FrameSequence:
         return new
 
     def _read_raw(self, i: int) -> np.ndarray:
-        if self._video and not self._seek_by_index:
+        if self._video:
             got = self._decoded.pop(i, None)
-            return got if got is not None else self._decode_in_order([i])[i]
+            if got is not None:
+                return got
+        if self._video and not self._seek_by_index:
+            return self._decode_in_order([i])[i]
         if self._video:
             with quiet_stderr() as quiet:
                 cap = cv2.VideoCapture(str(self.source))
@@ -561,6 +575,50 @@ class FrameSequence:
             finally:
                 cap.release()
         return out
+
+    def _decode_runs(self, indices: Iterable[int], workers: int) -> dict[int, np.ndarray]:
+        """Frames `indices` of the selection from a video sought by index, in runs: frames at
+        most a group of pictures apart are decoded one after the other from one seek (a seek
+        decodes from the key frame before it anyway), the runs in parallel threads."""
+        want = sorted((self._indices[i], i) for i in indices)
+        runs: list[list[tuple[int, int]]] = []
+        for pos, i in want:
+            if runs and pos - runs[-1][-1][0] <= self._gop:
+                runs[-1].append((pos, i))
+            else:
+                runs.append([(pos, i)])
+
+        def decode(run: list[tuple[int, int]]) -> dict[int, np.ndarray]:
+            out: dict[int, np.ndarray] = {}
+            wanted = dict(run)
+            with quiet_stderr() as quiet:
+                cap = cv2.VideoCapture(str(self.source))
+                try:
+                    cap.set(cv2.CAP_PROP_POS_FRAMES, run[0][0])
+                    for pos in range(run[0][0], run[-1][0] + 1):
+                        ok = cap.grab()
+                        if ok and pos in wanted:
+                            ok, img = cap.retrieve()
+                            ok = ok and img is not None
+                            if ok:
+                                out[wanted[pos]] = img
+                        if not ok:
+                            quiet.drop()
+                            i = wanted.get(pos, run[0][1])
+                            raise FrameError(f"{self.names[i]}: cannot decode this video frame")
+                finally:
+                    cap.release()
+            return out
+
+        got: dict[int, np.ndarray] = {}
+        if len(runs) > 1 and workers > 1:
+            with ThreadPoolExecutor(workers, thread_name_prefix="shearzone-frame-reader") as ex:
+                for part in ex.map(decode, runs):
+                    got.update(part)
+        else:
+            for run in runs:
+                got.update(decode(run))
+        return got
 
     def _checked(self, i: int, img: np.ndarray, counts: bool = False) -> np.ndarray:
         if img.shape[:2] != getattr(self, "shape", img.shape[:2]):
@@ -665,6 +723,16 @@ class FrameSequence:
             with self._keep_lock:
                 fresh = [i for i in todo if i not in self._kept]
             self._decoded = self._decode_in_order(fresh)
+            try:
+                got = {i: counts(i) for i in todo}
+            finally:
+                self._decoded = {}
+        elif self._video and self._gop > 1 and len(todo) > 1:
+            # an inter-frame coded video: a seek decodes from the key frame before it (H.264:
+            # up to 250 frames), so frames near each other are read in one run from one seek
+            with self._keep_lock:
+                fresh = [i for i in todo if i not in self._kept]
+            self._decoded = self._decode_runs(fresh, n_workers)
             try:
                 got = {i: counts(i) for i in todo}
             finally:
