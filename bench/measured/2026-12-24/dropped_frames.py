@@ -15,7 +15,9 @@ unchanged; the damage is the camera's):
 One JSON row per film and variant: `survey_independent.read`'s numbers (ring z, the share of
 valid rings beyond 3 sigma, omega0's z, warnings) or the refusal.
 
-``--naming numbered,unnumbered`` reads each damaged copy under both namings (one render).
+``--hard``: the hard survey's draws (`survey_independent.hard_case`, calibration given; frames
+over 1000 px a side skipped). ``--naming numbered,unnumbered`` reads each damaged copy under
+both namings (one render).
 ``--naming unnumbered``: each (damaged) folder's frames renamed ``x00000.png ...`` in order, so
 that the names say nothing of a gap (as in a video); ``--naming mp4``: the damaged frames
 written as one mp4v video (`footage.mp4`, the renderer's fps), read as a video. Run 2026-12-24
@@ -97,10 +99,16 @@ def main() -> None:
         naming = args[k + 1]
         del args[k : k + 2]
     namings = naming.split(",")  # several: each damaged copy read under each naming
+    hard = "--hard" in args  # the hard survey's draws (frames at most 1000 px a side)
+    if hard:
+        args.remove("--hard")
     seed0, n = int(args[0]), int(args[1])
     root = Path(args[2]) if len(args) > 2 else Path("dropped_films")
     for seed in range(seed0, seed0 + n):
-        c, _auto, drawn = S.easy_case(seed)
+        c, _auto, drawn = S.hard_case(seed) if hard else S.easy_case(seed)
+        if hard and max(c.size_px) > 1000:
+            print(json.dumps(dict(seed=seed, skipped=f"frame {c.size_px} over 1000 px")))
+            continue
         base = root / f"f{seed}"
         truth = F.render_case(c, base)
         for kind, name_as in (
