@@ -430,3 +430,30 @@ def test_the_boundary_fit_is_the_least_squares_one() -> None:
     np.testing.assert_allclose(fitted, np.linalg.solve(dense, rhs), atol=1e-6)
     np.testing.assert_allclose(info, np.diag(dense))
     np.testing.assert_allclose(fitted, steps, atol=0.2)
+
+
+def test_a_lost_frame_in_an_mjpg_video_is_read_from_the_motion(film: Path, tmp_path: Path) -> None:
+    """Frames 12, 24 and 25 left out of an MJPG video written at a constant rate (its times show
+    no loss; each frame coded alone, so the timing is read): the motion reads the losses, and
+    the video is measured again with each frame at its time, as honest as the whole film."""
+    frames = sorted(film.glob("frame_*.png"))
+    kept = [f for k, f in enumerate(frames) if k not in (12, 24, 25)]
+    out = tmp_path / "mjpg"
+    out.mkdir()
+    shutil.copy(film / "experiment.toml", out)
+    h, w = cv2.imread(str(frames[0]), cv2.IMREAD_GRAYSCALE).shape
+    writer = cv2.VideoWriter(
+        str(out / "footage.avi"), cv2.VideoWriter_fourcc(*"MJPG"), 30.0, (w, h)
+    )
+    if not writer.isOpened():
+        pytest.skip("no MJPG encoder in this OpenCV build")
+    for f in kept:
+        writer.write(cv2.cvtColor(cv2.imread(str(f), cv2.IMREAD_GRAYSCALE), cv2.COLOR_GRAY2BGR))
+    writer.release()
+    with warnings.catch_warnings(record=True) as said:
+        warnings.simplefilter("always")
+        ds = run_piv(out / "footage.avi", progress=False)
+    timing = _timing_warnings(said)
+    assert len(timing) == 1 and "from footage.avi#11 to footage.avi#12" in timing[0]
+    assert ds.attrs["frames_missing"] == 3 and ds.attrs["n_frames"] == 45
+    assert beyond_3_sigma(ds, film) <= 0.05
