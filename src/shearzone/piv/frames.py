@@ -426,7 +426,6 @@ class FrameSequence:
             self._seek_by_index = clock is None or (
                 clock.ticks is not None and _consecutive(clock.ticks)
             )
-            self._decoded: dict[int, np.ndarray] = {}
             self.video_fps = _clock_fps(clock, container_fps)
             if clock is not None and clock.ticks is not None and len(clock.ticks) == n:
                 # the container's times are a regular clock: a gap there is a frame missing
@@ -450,7 +449,6 @@ class FrameSequence:
             self.inter_frame = False
             self._gop = 1
             self._seek_by_index = True
-            self._decoded = {}
             self.files, times, self.numbering_note = _select_in_time(
                 list_frames(self.source), start, stop, step
             )
@@ -461,6 +459,7 @@ class FrameSequence:
         self.times: np.ndarray = times
         self.times.flags.writeable = False
         self.step = step
+        self._fresh_state()
         first = self._read_raw(0)
         self.shape: tuple[int, int] = (int(first.shape[0]), int(first.shape[1]))
         self.dtype = first.dtype
@@ -470,14 +469,6 @@ class FrameSequence:
         if self._first is first:
             self._first = first.copy()
         self._first.flags.writeable = False
-        # frames kept once decoded (keep_decoded): their grey counts, read-only
-        self._kept: dict[int, np.ndarray] = {}
-        self._keep_bytes = 0
-        self._keep_lock = threading.Lock()
-        # frames the measurement's pass keeps for a later look (retain), outside that budget;
-        # _charged: the kept frames that count against it
-        self._retain: frozenset[int] = frozenset()
-        self._charged: set[int] = set()
 
     def __len__(self) -> int:
         return len(self._indices)
@@ -515,13 +506,21 @@ class FrameSequence:
         new.names = [self.names[i] for i in keep]
         new.times = t
         new.times.flags.writeable = False
-        new._kept = {}
-        new._decoded = {}
-        new._keep_bytes = 0
-        new._keep_lock = threading.Lock()
-        new._retain = frozenset()
-        new._charged = set()
+        new._fresh_state()
         return new
+
+    def _fresh_state(self) -> None:
+        """The decoded frames' caches, empty (a new sequence's, and a subset's own)."""
+        # a video's frames decoded ahead of their reading (read_frames), taken by _read_raw
+        self._decoded: dict[int, np.ndarray] = {}
+        # frames kept once decoded (keep_decoded): their grey counts, read-only
+        self._kept: dict[int, np.ndarray] = {}
+        self._keep_bytes = 0
+        self._keep_lock = threading.Lock()
+        # frames the measurement's pass keeps for a later look (retain), outside that budget;
+        # _charged: the kept frames that count against it
+        self._retain: frozenset[int] = frozenset()
+        self._charged: set[int] = set()
 
     def _read_raw(self, i: int) -> np.ndarray:
         if self._video:
@@ -554,27 +553,7 @@ class FrameSequence:
         """Frames `indices` of the selection, decoded from the video's start, in one pass (for
         a video that cannot be sought by index)."""
         want = {self._indices[i]: i for i in indices}
-        out: dict[int, np.ndarray] = {}
-        if not want:
-            return out
-        last = max(want)
-        with quiet_stderr() as quiet:
-            cap = cv2.VideoCapture(str(self.source))
-            try:
-                for pos in range(last + 1):
-                    ok = cap.grab()
-                    if ok and pos in want:
-                        ok, img = cap.retrieve()
-                        ok = ok and img is not None
-                        if ok:
-                            out[want[pos]] = img
-                    if not ok:
-                        quiet.drop()
-                        i = want.get(pos, min(want.values()))
-                        raise FrameError(f"{self.names[i]}: cannot decode this video frame")
-            finally:
-                cap.release()
-        return out
+        return self._decode_span(0, max(want), want, seek=False) if want else {}
 
     def _decode_runs(self, indices: Iterable[int], workers: int) -> dict[int, np.ndarray]:
         """Frames `indices` of the selection from a video sought by index, in runs: frames at
@@ -589,26 +568,7 @@ class FrameSequence:
                 runs.append([(pos, i)])
 
         def decode(run: list[tuple[int, int]]) -> dict[int, np.ndarray]:
-            out: dict[int, np.ndarray] = {}
-            wanted = dict(run)
-            with quiet_stderr() as quiet:
-                cap = cv2.VideoCapture(str(self.source))
-                try:
-                    cap.set(cv2.CAP_PROP_POS_FRAMES, run[0][0])
-                    for pos in range(run[0][0], run[-1][0] + 1):
-                        ok = cap.grab()
-                        if ok and pos in wanted:
-                            ok, img = cap.retrieve()
-                            ok = ok and img is not None
-                            if ok:
-                                out[wanted[pos]] = img
-                        if not ok:
-                            quiet.drop()
-                            i = wanted.get(pos, run[0][1])
-                            raise FrameError(f"{self.names[i]}: cannot decode this video frame")
-                finally:
-                    cap.release()
-            return out
+            return self._decode_span(run[0][0], run[-1][0], dict(run), seek=True)
 
         got: dict[int, np.ndarray] = {}
         if len(runs) > 1 and workers > 1:
@@ -619,6 +579,33 @@ class FrameSequence:
             for run in runs:
                 got.update(decode(run))
         return got
+
+    def _decode_span(
+        self, first: int, last: int, want: dict[int, int], *, seek: bool
+    ) -> dict[int, np.ndarray]:
+        """The video's frames `first` .. `last` (positions in the file) decoded in order, from a
+        seek to `first` (else from the start: `first` is then 0); those in `want` (position to
+        frame of the selection) kept."""
+        out: dict[int, np.ndarray] = {}
+        with quiet_stderr() as quiet:
+            cap = cv2.VideoCapture(str(self.source))
+            try:
+                if seek:
+                    cap.set(cv2.CAP_PROP_POS_FRAMES, first)
+                for pos in range(first, last + 1):
+                    ok = cap.grab()
+                    if ok and pos in want:
+                        ok, img = cap.retrieve()
+                        ok = ok and img is not None
+                        if ok:
+                            out[want[pos]] = img
+                    if not ok:
+                        quiet.drop()
+                        i = want.get(pos, min(want.values()))
+                        raise FrameError(f"{self.names[i]}: cannot decode this video frame")
+            finally:
+                cap.release()
+        return out
 
     def _checked(self, i: int, img: np.ndarray, counts: bool = False) -> np.ndarray:
         if img.shape[:2] != getattr(self, "shape", img.shape[:2]):
@@ -718,21 +705,17 @@ class FrameSequence:
 
         todo = [i for i in dict.fromkeys(idx) if i != 0]
         n_workers = default_workers() if workers is None else int(workers)
-        if self._video and not self._seek_by_index:
-            # frames found by decoding from the start: all of them in one pass
+        # a video that cannot be sought by index: its frames found by decoding from the start,
+        # all of them in one pass; an inter-frame coded one: a seek decodes from the key frame
+        # before it (H.264: up to 250 frames), so frames near each other are read in one run
+        # from one seek
+        in_order = self._video and not self._seek_by_index
+        if in_order or (self._video and self._gop > 1 and len(todo) > 1):
             with self._keep_lock:
                 fresh = [i for i in todo if i not in self._kept]
-            self._decoded = self._decode_in_order(fresh)
-            try:
-                got = {i: counts(i) for i in todo}
-            finally:
-                self._decoded = {}
-        elif self._video and self._gop > 1 and len(todo) > 1:
-            # an inter-frame coded video: a seek decodes from the key frame before it (H.264:
-            # up to 250 frames), so frames near each other are read in one run from one seek
-            with self._keep_lock:
-                fresh = [i for i in todo if i not in self._kept]
-            self._decoded = self._decode_runs(fresh, n_workers)
+            self._decoded = (
+                self._decode_in_order(fresh) if in_order else self._decode_runs(fresh, n_workers)
+            )
             try:
                 got = {i: counts(i) for i in todo}
             finally:
