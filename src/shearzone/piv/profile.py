@@ -644,8 +644,8 @@ def _frozen_disk(om0: Omega0, *, span_s: float, mm_per_px: float, radius_mm: flo
     return moved if moved < FROZEN_DISK_PX else None
 
 
-#: Rings that keep every consecutive pair's cross-spectrum for the timing check, and the most
-#: memory they may take.
+#: Rings that keep every frame's row-summed spectrum for the timing check, and the most memory
+#: they may take.
 TIMING_PROBE_RINGS = 8
 TIMING_PROBE_BYTES = 256 * 2**20
 

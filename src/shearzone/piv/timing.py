@@ -67,7 +67,7 @@ MIN_STEP_Z = 6.0
 INTEGER_TOL = 0.35
 #: Whole frames tried about the expected time of a pair: from one less to this many more.
 MAX_EXTRA = 3
-#: Longest lag (frames of the sequence) and the least share of the film it may take.
+#: Longest lag (frames of the sequence); lags also stay within a quarter of the film.
 MAX_LAG = 16
 #: Least noise of a step (frames), where the rings read whole frames exactly.
 FLOOR_FRAMES = 0.02
@@ -86,7 +86,8 @@ class TimingCheck:
     expected : ndarray of int, shape (n_frames - 1,)
         Frames of time from frame i to frame i + 1, as the frames' times say.
     resolution : float
-        Noise of a step at a boundary (frames): the boundaries' robust scatter (NaN: not checked).
+        Noise of a step at a boundary (frames): the median over the boundaries of their
+        nominal errors scaled to the boundaries' robust scatter (NaN: not checked).
     """
 
     n_rings: int
@@ -129,8 +130,7 @@ def _boundary_steps(series, n_frames: int) -> tuple[np.ndarray, np.ndarray]:
             # pairs spanning both g and g + d: t from g + d - lag + 1 to g
             lo_d = np.clip(g + d - lag + 1, 0, n_p)
             hi_d = np.clip(g + 1, 0, n_p)
-            val = np.where(g + d < nb, np.maximum(cw[hi_d] - cw[lo_d], 0.0), 0.0)
-            ab[band - 1 - d, d:] += val[: nb - d] if d else val
+            ab[band - 1 - d, d:] += np.maximum(cw[hi_d] - cw[lo_d], 0.0)[: nb - d]
     diag = ab[band - 1].copy()
     if not np.all(diag > 0):
         return np.full(nb, np.nan), diag
@@ -199,8 +199,7 @@ def check_timing(
             continue
         # only the band's modes: each mode keeps its own k in the phase
         k_band = np.flatnonzero(band)
-        sub = np.zeros((n, k_band.size), np.complex64)
-        sub[:] = spec[:, k_band]
+        sub = spec[:, k_band]
         for lag in lags:
             got = _series(sub, w[k_band], k_band, s, times, lag)
             if got is not None:
@@ -234,7 +233,6 @@ def check_timing(
         if expected[j] + k < 0:
             continue
         found[int(j) + 1] = k
-    found = {g: k for g, k in found.items() if k != 0}
     return TimingCheck(len(rings), found, expected, resolution)
 
 
